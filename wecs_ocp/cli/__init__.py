@@ -1,0 +1,49 @@
+"""The ``wecs-ocp`` command line.
+
+Each module of this package that defines ``register(subparsers)`` adds its subcommands; a
+subcommand's handler takes the parsed arguments and returns an exit code. Library errors
+(:class:`~wecs_ocp.errors.WecsError`) become a one-line message and exit code 2.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import pkgutil
+import sys
+
+from ..errors import WecsError
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="wecs-ocp",
+        description="Workbench for the 750 kW fixed-speed wind turbine of Khaouch et al. (2016): "
+                    "simulation, trim, linearisation, modal analysis and MPC.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
+        if info.name.startswith("_") or info.name == "common":
+            continue
+        module = importlib.import_module(f"{__name__}.{info.name}")
+        register = getattr(module, "register", None)
+        if register is not None:
+            register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        code = args.handler(args)
+    except WecsError as exc:
+        print(f"wecs-ocp {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("wecs-ocp: interrupted", file=sys.stderr)
+        return 130
+    return int(code or 0)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Component sub-models (CasADi, bond-graph style) and their assembly."""

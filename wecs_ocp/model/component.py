@@ -1,0 +1,224 @@
+"""Components: immutable CasADi sub-models with named signals and power ports (bond-graph style).
+
+A component is a semi-explicit DAE fragment
+
+    x' = f(x, z, u),   0 = g(x, z, u),   y = h(x, z, u)
+
+with named states ``x``, algebraic variables ``z``, inputs ``u`` and outputs ``y``, plus its
+stored energy ``H(x, u)`` and dissipated power ``P_d(x, z, u) >= 0``. A :class:`Port` pairs an
+effort with a flow; one of them is an input of the component, the other an output
+(its causality), and the power *into* the component through the port is effort x flow.
+
+Energy bookkeeping (the payoff of the bond-graph approach, paper §2.1):
+
+    dH/dt = sum(port powers) + P_mod - P_d,
+
+where ``P_mod = dH/du . du/dt`` is the power injected by modulating signal inputs (an input
+that changes a stiffness, such as the rotor speed in centrifugal stiffening). Components list
+such inputs in ``rates``: input name -> the name of the input that carries its time derivative,
+or a constant 0.0 when the input is held (then it contributes nothing).
+
+Variables are addressed as ``component.variable`` (python-control's naming style).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Literal
+
+import casadi as ca
+import numpy as np
+
+from ..errors import ModelError, PortError
+
+
+@dataclass(frozen=True)
+class Signal:
+    """A named scalar variable with its SI unit."""
+
+    name: str
+    unit: str
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class Port:
+    """A power port: effort and flow, named by the component's signals.
+
+    input_side says which of the two the component takes as an input ("effort" or "flow");
+    the other is one of its outputs.
+    """
+
+    name: str
+    effort: str
+    flow: str
+    input_side: Literal["effort", "flow"]
+    description: str = ""
+
+
+@dataclass(frozen=True, eq=False)
+class Component:
+    """An immutable symbolic sub-model. Build it with :func:`make_component`."""
+
+    name: str
+    states: tuple[Signal, ...]
+    algebraics: tuple[Signal, ...]
+    inputs: tuple[Signal, ...]
+    outputs: tuple[Signal, ...]
+    ports: tuple[Port, ...]
+    x: ca.SX
+    z: ca.SX
+    u: ca.SX
+    ode: ca.SX
+    alg: ca.SX
+    y: ca.SX
+    energy: ca.SX
+    dissipation: ca.SX
+    rates: dict[str, str] = field(default_factory=dict)
+    meta: dict[str, object] = field(default_factory=dict)
+
+    # ---- names -----------------------------------------------------------------------------
+    def full(self, local: str) -> str:
+        return f"{self.name}.{local}"
+
+    @property
+    def state_names(self) -> list[str]:
+        return [self.full(s.name) for s in self.states]
+
+    @property
+    def algebraic_names(self) -> list[str]:
+        return [self.full(s.name) for s in self.algebraics]
+
+    @property
+    def input_names(self) -> list[str]:
+        return [self.full(s.name) for s in self.inputs]
+
+    @property
+    def output_names(self) -> list[str]:
+        return [self.full(s.name) for s in self.outputs]
+
+    def index(self, kind: Literal["x", "z", "u", "y"], local: str) -> int:
+        group = {"x": self.states, "z": self.algebraics, "u": self.inputs, "y": self.outputs}[kind]
+        for i, s in enumerate(group):
+            if s.name == local:
+                return i
+        valid = ", ".join(s.name for s in group) or "none"
+        raise ModelError(f"{self.name} has no {kind}-variable '{local}'; it has: {valid}")
+
+    def port(self, name: str) -> Port:
+        for p in self.ports:
+            if p.name == name:
+                return p
+        raise PortError(f"{self.name} has no port '{name}'; ports: {', '.join(p.name for p in self.ports)}")
+
+    # ---- functions -------------------------------------------------------------------------
+    @cached_property
+    def function(self) -> ca.Function:
+        """CasADi Function (x, z, u) -> (ode, alg, y, energy, dissipation)."""
+        return ca.Function(self.name, [self.x, self.z, self.u],
+                           [self.ode, self.alg, self.y, self.energy, self.dissipation],
+                           ["x", "z", "u"], ["ode", "alg", "y", "energy", "dissipation"])
+
+    def _signal_expr(self, local: str) -> ca.SX:
+        for i, s in enumerate(self.inputs):
+            if s.name == local:
+                return self.u[i]
+        for i, s in enumerate(self.outputs):
+            if s.name == local:
+                return self.y[i]
+        raise PortError(f"{self.name}: port signal '{local}' is neither an input nor an output")
+
+    @cached_property
+    def port_power_expr(self) -> ca.SX:
+        """Power into the component through each port, (n_ports,) (W)."""
+        terms = [self._signal_expr(p.effort) * self._signal_expr(p.flow) for p in self.ports]
+        return ca.vertcat(*terms) if terms else ca.SX(0, 1)
+
+    @cached_property
+    def balance_function(self) -> ca.Function:
+        """(x, z, u, u_dot) -> (dH/dt, port power sum, modulation power, dissipation).
+
+        ``u_dot`` is the time derivative of the inputs; only the modulating inputs in
+        ``rates`` enter (through dH/du).
+        """
+        u_dot = ca.SX.sym("u_dot", self.u.shape[0])
+        h_x = ca.jacobian(self.energy, self.x)
+        h_u = ca.jacobian(self.energy, self.u)
+        dhdt = ca.mtimes(h_x, self.ode)
+        p_mod = ca.mtimes(h_u, u_dot)
+        ports = ca.sum1(self.port_power_expr) if self.ports else ca.SX(0)
+        return ca.Function(f"{self.name}_balance", [self.x, self.z, self.u, u_dot],
+                           [dhdt, ports, p_mod, self.dissipation],
+                           ["x", "z", "u", "u_dot"], ["dHdt", "port_power", "modulation_power", "dissipation"])
+
+    def evaluate(self, x: np.ndarray, z: np.ndarray | None = None, u: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """Numeric evaluation; returns ode, alg, y, energy and dissipation as numpy arrays."""
+        z = np.zeros(self.z.shape[0]) if z is None else z
+        u = np.zeros(self.u.shape[0]) if u is None else u
+        out = self.function(x=x, z=z, u=u)
+        return {k: np.array(v).ravel() for k, v in out.items()}
+
+
+def _signals(items: list[Signal] | tuple[Signal, ...] | None) -> tuple[Signal, ...]:
+    return tuple(items or ())
+
+
+def make_component(
+    name: str,
+    *,
+    states: list[Signal],
+    x: ca.SX,
+    ode: ca.SX,
+    inputs: list[Signal] | None = None,
+    u: ca.SX | None = None,
+    outputs: list[Signal] | None = None,
+    y: ca.SX | None = None,
+    algebraics: list[Signal] | None = None,
+    z: ca.SX | None = None,
+    alg: ca.SX | None = None,
+    ports: list[Port] | None = None,
+    energy: ca.SX | float = 0.0,
+    dissipation: ca.SX | float = 0.0,
+    rates: dict[str, str] | None = None,
+    meta: dict[str, object] | None = None,
+) -> Component:
+    """Build and check a :class:`Component` from SX symbols and expressions.
+
+    Raises
+    ------
+    PortError
+        A port names a signal that is not on the side its causality says.
+    ModelError
+        Shapes of symbols, expressions and signal lists disagree.
+    """
+    u = u if u is not None else ca.SX(0, 1)
+    z = z if z is not None else ca.SX(0, 1)
+    alg = alg if alg is not None else ca.SX(0, 1)
+    y = y if y is not None else ca.SX(0, 1)
+    comp = Component(
+        name=name, states=_signals(states), algebraics=_signals(algebraics), inputs=_signals(inputs),
+        outputs=_signals(outputs), ports=tuple(ports or ()), x=x, z=z, u=u, ode=ca.SX(ode), alg=ca.SX(alg),
+        y=ca.SX(y), energy=ca.SX(energy), dissipation=ca.SX(dissipation), rates=dict(rates or {}),
+        meta=dict(meta or {}),
+    )
+    checks = [("states", comp.x, comp.states), ("ode", comp.ode, comp.states), ("algebraics", comp.z, comp.algebraics),
+              ("alg", comp.alg, comp.algebraics), ("inputs", comp.u, comp.inputs), ("outputs", comp.y, comp.outputs)]
+    for label, expr, sigs in checks:
+        if expr.shape[0] != len(sigs) or (expr.shape[0] and expr.shape[1] != 1):
+            raise ModelError(f"{name}: {label} has shape {expr.shape} but {len(sigs)} signals are named")
+    for group in (comp.states, comp.algebraics, comp.inputs, comp.outputs):
+        names = [s.name for s in group]
+        if len(set(names)) != len(names):
+            raise ModelError(f"{name}: duplicate signal names in {names}")
+    in_names = {s.name for s in comp.inputs}
+    out_names = {s.name for s in comp.outputs}
+    for p in comp.ports:
+        inside, outside = (p.effort, p.flow) if p.input_side == "effort" else (p.flow, p.effort)
+        if inside not in in_names:
+            raise PortError(f"{name}.{p.name}: its {p.input_side} '{inside}' must be an input of {name}")
+        if outside not in out_names:
+            raise PortError(f"{name}.{p.name}: '{outside}' must be an output of {name}")
+    for k, v in comp.rates.items():
+        if k not in in_names or v not in in_names:
+            raise ModelError(f"{name}: rate entry {k!r} -> {v!r} must name two inputs")
+    return comp
