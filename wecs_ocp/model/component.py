@@ -15,8 +15,7 @@ Energy bookkeeping (the payoff of the bond-graph approach, paper §2.1):
 
 where ``P_mod = dH/du . du/dt`` is the power injected by modulating signal inputs (an input
 that changes a stiffness, such as the rotor speed in centrifugal stiffening). Components list
-such inputs in ``rates``: input name -> the name of the input that carries its time derivative,
-or a constant 0.0 when the input is held (then it contributes nothing).
+such inputs in ``modulating``; the energy may depend on no other input.
 
 Variables are addressed as ``component.variable`` (python-control's naming style).
 """
@@ -30,6 +29,10 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ModelError, PortError
+
+# Components are written in SX (scalar graphs, fast); a component that calls a Function
+# without SX evaluation (a rootfinder) is written in MX. All its symbols share one type.
+Sym = ca.SX | ca.MX
 
 
 @dataclass(frozen=True)
@@ -66,15 +69,15 @@ class Component:
     inputs: tuple[Signal, ...]
     outputs: tuple[Signal, ...]
     ports: tuple[Port, ...]
-    x: ca.SX
-    z: ca.SX
-    u: ca.SX
-    ode: ca.SX
-    alg: ca.SX
-    y: ca.SX
-    energy: ca.SX
-    dissipation: ca.SX
-    rates: dict[str, str] = field(default_factory=dict)
+    x: Sym
+    z: Sym
+    u: Sym
+    ode: Sym
+    alg: Sym
+    y: Sym
+    energy: Sym
+    dissipation: Sym
+    modulating: tuple[str, ...] = ()
     meta: dict[str, object] = field(default_factory=dict)
 
     # ---- names -----------------------------------------------------------------------------
@@ -119,7 +122,7 @@ class Component:
                            [self.ode, self.alg, self.y, self.energy, self.dissipation],
                            ["x", "z", "u"], ["ode", "alg", "y", "energy", "dissipation"])
 
-    def _signal_expr(self, local: str) -> ca.SX:
+    def _signal_expr(self, local: str) -> Sym:
         for i, s in enumerate(self.inputs):
             if s.name == local:
                 return self.u[i]
@@ -129,24 +132,24 @@ class Component:
         raise PortError(f"{self.name}: port signal '{local}' is neither an input nor an output")
 
     @cached_property
-    def port_power_expr(self) -> ca.SX:
+    def port_power_expr(self) -> Sym:
         """Power into the component through each port, (n_ports,) (W)."""
         terms = [self._signal_expr(p.effort) * self._signal_expr(p.flow) for p in self.ports]
-        return ca.vertcat(*terms) if terms else ca.SX(0, 1)
+        return ca.vertcat(*terms) if terms else type(self.x)(0, 1)
 
     @cached_property
     def balance_function(self) -> ca.Function:
         """(x, z, u, u_dot) -> (dH/dt, port power sum, modulation power, dissipation).
 
-        ``u_dot`` is the time derivative of the inputs; only the modulating inputs in
-        ``rates`` enter (through dH/du).
+        ``u_dot`` is the time derivative of the inputs; only the ``modulating`` inputs enter
+        (through dH/du).
         """
-        u_dot = ca.SX.sym("u_dot", self.u.shape[0])
+        u_dot = type(self.x).sym("u_dot", self.u.shape[0])
         h_x = ca.jacobian(self.energy, self.x)
         h_u = ca.jacobian(self.energy, self.u)
-        dhdt = ca.mtimes(h_x, self.ode)
         p_mod = ca.mtimes(h_u, u_dot)
-        ports = ca.sum1(self.port_power_expr) if self.ports else ca.SX(0)
+        dhdt = ca.mtimes(h_x, self.ode) + p_mod
+        ports = ca.sum1(self.port_power_expr) if self.ports else type(self.x)(0)
         return ca.Function(f"{self.name}_balance", [self.x, self.z, self.u, u_dot],
                            [dhdt, ports, p_mod, self.dissipation],
                            ["x", "z", "u", "u_dot"], ["dHdt", "port_power", "modulation_power", "dissipation"])
@@ -167,22 +170,22 @@ def make_component(
     name: str,
     *,
     states: list[Signal],
-    x: ca.SX,
-    ode: ca.SX,
+    x: Sym,
+    ode: Sym,
     inputs: list[Signal] | None = None,
-    u: ca.SX | None = None,
+    u: Sym | None = None,
     outputs: list[Signal] | None = None,
-    y: ca.SX | None = None,
+    y: Sym | None = None,
     algebraics: list[Signal] | None = None,
-    z: ca.SX | None = None,
-    alg: ca.SX | None = None,
+    z: Sym | None = None,
+    alg: Sym | None = None,
     ports: list[Port] | None = None,
-    energy: ca.SX | float = 0.0,
-    dissipation: ca.SX | float = 0.0,
-    rates: dict[str, str] | None = None,
+    energy: Sym | float = 0.0,
+    dissipation: Sym | float = 0.0,
+    modulating: tuple[str, ...] = (),
     meta: dict[str, object] | None = None,
 ) -> Component:
-    """Build and check a :class:`Component` from SX symbols and expressions.
+    """Build and check a :class:`Component` from SX (or MX) symbols and expressions.
 
     Raises
     ------
@@ -191,14 +194,15 @@ def make_component(
     ModelError
         Shapes of symbols, expressions and signal lists disagree.
     """
-    u = u if u is not None else ca.SX(0, 1)
-    z = z if z is not None else ca.SX(0, 1)
-    alg = alg if alg is not None else ca.SX(0, 1)
-    y = y if y is not None else ca.SX(0, 1)
+    kind = type(x)
+    u = u if u is not None else kind(0, 1)
+    z = z if z is not None else kind(0, 1)
+    alg = alg if alg is not None else kind(0, 1)
+    y = y if y is not None else kind(0, 1)
     comp = Component(
         name=name, states=_signals(states), algebraics=_signals(algebraics), inputs=_signals(inputs),
-        outputs=_signals(outputs), ports=tuple(ports or ()), x=x, z=z, u=u, ode=ca.SX(ode), alg=ca.SX(alg),
-        y=ca.SX(y), energy=ca.SX(energy), dissipation=ca.SX(dissipation), rates=dict(rates or {}),
+        outputs=_signals(outputs), ports=tuple(ports or ()), x=x, z=z, u=u, ode=kind(ode), alg=kind(alg),
+        y=kind(y), energy=kind(energy), dissipation=kind(dissipation), modulating=tuple(modulating),
         meta=dict(meta or {}),
     )
     checks = [("states", comp.x, comp.states), ("ode", comp.ode, comp.states), ("algebraics", comp.z, comp.algebraics),
@@ -218,7 +222,15 @@ def make_component(
             raise PortError(f"{name}.{p.name}: its {p.input_side} '{inside}' must be an input of {name}")
         if outside not in out_names:
             raise PortError(f"{name}.{p.name}: '{outside}' must be an output of {name}")
-    for k, v in comp.rates.items():
-        if k not in in_names or v not in in_names:
-            raise ModelError(f"{name}: rate entry {k!r} -> {v!r} must name two inputs")
+    for i, s in enumerate(comp.inputs):
+        if s.name not in comp.modulating and ca.depends_on(comp.energy, comp.u[i]):
+            raise ModelError(f"{name}: the energy depends on input '{s.name}'; list it in `modulating`")
+    for k in comp.modulating:
+        if k not in in_names:
+            raise ModelError(f"{name}: modulating input '{k}' is not an input")
     return comp
+
+
+# Bond convention (used by the assembly): every port counts power *into* its component, efforts
+# are the force or torque acting *on* that component, flows share one positive direction. A bond
+# between ports A and B therefore imposes f_A = f_B and e_A = -e_B (action and reaction).

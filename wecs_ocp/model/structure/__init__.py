@@ -1,0 +1,1 @@
+"""Flexible structure: Rayleigh beams (blades, tower) and the rigid hub (paper §2.2)."""

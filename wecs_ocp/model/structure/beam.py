@@ -1,0 +1,291 @@
+"""Planar Rayleigh beams and torsion rods on the paper's lumped mesh (paper §2.2.1, 2.2.3).
+
+The paper's bond graph (Figs. 13-14, 19) puts an I-element at the centre of gravity of each
+section (its mass and rotary inertia) and a C-field with R = mu K between the centres of
+adjacent sections, the first one from the clamped root to the first centre: paper eqs. 15-16
+and 19 with element length (l_{i-1} + l_i)/2 and l_0 = 0. This module builds exactly that
+"cell-centred" mesh for any number of sections N:
+
+- node i (i = 1..N) at the centre of section i, carrying the section's mass and rotary inertia;
+- element i between node i-1 (node 0: the root) and node i, with the Hermite-cubic bending
+  stiffness of eq. 15. Where the two half-sections differ, the element's EI makes its rotational
+  compliance equal to that of the two halves in series (the paper prints E(I_{i-1} + I_i) over
+  the mean length, whose averaging the text extraction leaves ambiguous; for a uniform beam all
+  readings agree);
+- optionally a tip node at the free end carrying a rigid body (tower top: nacelle, hub, rotor).
+
+The frequencies converge as O(h^2) to the continuous beam (tests: within 0.5% of the analytic
+cantilever for the first three bending modes at N >= 20).
+
+Two equivalent descriptions of the same model:
+
+- *classical* nodal matrices M, K, D on the free degrees of freedom, root clamped, for modal
+  analysis;
+- the *bond-graph* form used in the DAE: absolute node velocities (I-element flows) and element
+  deformations d_e = [w_b - w_a - L_e theta_a, theta_b - theta_a] (C-element states), so that
+  the root flows are inputs and the root force and moment are outputs, with integral causality.
+
+Centrifugal (geometric) stiffening is Omega^2 K_g with the element tension from the outboard
+lumped masses, T_e = sum_{n >= e} m_n r_n (per unit Omega^2); in-plane (edgewise) bending also
+has the spin-softening term -Omega^2 M_t on the translational masses. The paper leaves both out.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...errors import ParameterError
+
+
+@dataclass(frozen=True)
+class BeamMesh:
+    """Lumped planar beam, arrays of shape (n,), root to tip.
+
+    x : (m) node positions from the root; mass : (kg) node masses; rotary : (kg m^2) node
+    rotary inertias about the bending axis (the Rayleigh term); EI : (N m^2) bending stiffness
+    of element e, between node e-1 (node 0 = root at x = 0) and node e; mu : (s) stiffness-
+    proportional damping of element e; r0 : (m) radius of the root from the spin axis.
+    """
+
+    x: np.ndarray
+    mass: np.ndarray
+    rotary: np.ndarray
+    EI: np.ndarray
+    mu: np.ndarray
+    r0: float = 0.0
+
+    @property
+    def n(self) -> int:
+        return len(self.x)
+
+    @property
+    def L(self) -> np.ndarray:
+        """Element lengths (m)."""
+        return np.diff(np.concatenate([[0.0], self.x]))
+
+    @property
+    def radius(self) -> np.ndarray:
+        """Node radii from the spin axis (m)."""
+        return self.r0 + self.x
+
+
+@dataclass(frozen=True)
+class RodMesh:
+    """Lumped torsion rod, arrays (n,): node positions x (m), inertias (kg m^2), element GJ
+    (N m^2) and damping mu (s), element e between node e-1 (root) and node e."""
+
+    x: np.ndarray
+    inertia: np.ndarray
+    GJ: np.ndarray
+    mu: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return len(self.x)
+
+    @property
+    def L(self) -> np.ndarray:
+        return np.diff(np.concatenate([[0.0], self.x]))
+
+
+def refine(edges: np.ndarray, n: int, *, totals: dict[str, np.ndarray] | None = None,
+           stiffness: dict[str, np.ndarray] | None = None, average: dict[str, np.ndarray] | None = None
+           ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Spread piecewise-constant section data over ``n`` equal sections.
+
+    Parameters
+    ----------
+    edges : (S + 1,) (m) section boundaries along the beam.
+    n : int, number of new sections.
+    totals : per-section totals (mass, inertia), spread in proportion to length so every total
+        is preserved exactly.
+    stiffness : per-section stiffnesses (EI, GJ), combined as compliances (the sum of h/EI over
+        the material a new section spans), which preserves the static flexibility.
+    average : per-section intensive values (chord, twist, offsets, damping), length-averaged.
+
+    Returns
+    -------
+    new_edges : (n + 1,) (m); values : dict of (n,) arrays with the same keys.
+    """
+    if n < 1:
+        raise ParameterError(f"the number of sections must be at least 1, got {n}")
+    edges = np.asarray(edges, dtype=float)
+    new = np.linspace(edges[0], edges[-1], n + 1)
+    seg = np.diff(edges)
+    lo = np.maximum.outer(new[:-1], edges[:-1])
+    hi = np.minimum.outer(new[1:], edges[1:])
+    w = np.clip(hi - lo, 0.0, None)  # (n, S): length of old section j inside new section i
+    out: dict[str, np.ndarray] = {}
+    for k, v in (totals or {}).items():
+        out[k] = w @ (np.asarray(v, dtype=float) / seg)
+    for k, v in (stiffness or {}).items():
+        out[k] = np.diff(new) / (w @ (1.0 / np.asarray(v, dtype=float)))
+    for k, v in (average or {}).items():
+        out[k] = (w @ np.asarray(v, dtype=float)) / np.diff(new)
+    return new, out
+
+
+def _between_centres(h: np.ndarray, values: np.ndarray, tip: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Element lengths between the root, the section centres (and the tip), and the stiffness
+    of each element from the two half-sections it spans in series."""
+    half = 0.5 * h
+    left = np.concatenate([[0.0], half[:-1]])      # part of section i-1 in element i
+    right = half                                   # part of section i in element i
+    comp = right / values + np.concatenate([[0.0], half[:-1] / values[:-1]])
+    lengths = left + right
+    if tip:
+        lengths = np.append(lengths, half[-1])
+        comp = np.append(comp, half[-1] / values[-1])
+    return lengths, lengths / comp
+
+
+def _length_weighted(h: np.ndarray, values: np.ndarray, tip: bool) -> np.ndarray:
+    half = 0.5 * h
+    w_left = np.concatenate([[0.0], half[:-1]])
+    v_left = np.concatenate([[0.0], values[:-1]])
+    out = (w_left * v_left + half * values) / (w_left + half)
+    return np.append(out, values[-1]) if tip else out
+
+
+def beam_mesh(h: np.ndarray, EI: np.ndarray, mass: np.ndarray, rotary: np.ndarray, mu: np.ndarray,
+              r0: float = 0.0, tip_mass: float | None = None, tip_inertia: float = 0.0) -> BeamMesh:
+    """The paper's cell-centred mesh from section data (arrays (S,), SI).
+
+    With ``tip_mass`` a tip node is added at the free end carrying that rigid body's mass (kg)
+    and rotary inertia (kg m^2), joined to the last centre by half of the last section.
+    """
+    h, EI, mass, rotary, mu = (np.asarray(a, dtype=float) for a in (h, EI, mass, rotary, mu))
+    tip = tip_mass is not None
+    lengths, ei = _between_centres(h, EI, tip)
+    x = np.cumsum(lengths)
+    m = np.append(mass, tip_mass) if tip else mass
+    j = np.append(rotary, tip_inertia) if tip else rotary
+    return BeamMesh(x=x, mass=m, rotary=j, EI=ei, mu=_length_weighted(h, mu, tip), r0=float(r0))
+
+
+def rod_mesh(h: np.ndarray, GJ: np.ndarray, inertia: np.ndarray, mu: np.ndarray) -> RodMesh:
+    """Cell-centred torsion rod (paper eqs. 14, 17) from section data (arrays (S,), SI)."""
+    h, GJ, inertia, mu = (np.asarray(a, dtype=float) for a in (h, GJ, inertia, mu))
+    lengths, gj = _between_centres(h, GJ, tip=False)
+    return RodMesh(x=np.cumsum(lengths), inertia=inertia, GJ=gj, mu=_length_weighted(h, mu, False))
+
+
+def element_stiffness(EI: float, L: float) -> np.ndarray:
+    """Hermite-cubic bending stiffness on (w_a, theta_a, w_b, theta_b) (paper eqs. 15, 19)."""
+    return EI / L**3 * np.array([[12, 6 * L, -12, 6 * L], [6 * L, 4 * L * L, -6 * L, 2 * L * L],
+                                 [-12, -6 * L, 12, -6 * L], [6 * L, 2 * L * L, -6 * L, 4 * L * L]])
+
+
+def element_geometric_stiffness(T: float, L: float) -> np.ndarray:
+    """Consistent geometric stiffness of an element under axial tension T (N)."""
+    return T / (30 * L) * np.array([[36, 3 * L, -36, 3 * L], [3 * L, 4 * L * L, -3 * L, -L * L],
+                                    [-36, -3 * L, 36, -3 * L], [3 * L, -L * L, -3 * L, 4 * L * L]])
+
+
+def deformation_map(L: float) -> np.ndarray:
+    """B with d_e = B (w_a, theta_a, w_b, theta_b): deflection and rotation of node b relative
+    to the tangent at node a."""
+    return np.array([[-1.0, -L, 1.0, 0.0], [0.0, -1.0, 0.0, 1.0]])
+
+
+def deformation_stiffness(EI: float, L: float) -> np.ndarray:
+    """Stiffness on d_e (the element clamped at node a); element_stiffness = B^T k_d B."""
+    return EI / L**3 * np.array([[12.0, -6 * L], [-6 * L, 4 * L * L]])
+
+
+def centrifugal_tension(mesh: BeamMesh) -> np.ndarray:
+    """Element tension per unit Omega^2 from the outboard lumped masses (N s^2), (n,)."""
+    moments = mesh.mass * mesh.radius
+    return np.cumsum(moments[::-1])[::-1]
+
+
+def _assemble(mesh: BeamMesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    size = 2 * (mesh.n + 1)
+    K, D, G = np.zeros((size, size)), np.zeros((size, size)), np.zeros((size, size))
+    tension = centrifugal_tension(mesh)
+    for e, L in enumerate(mesh.L):
+        idx = slice(2 * e, 2 * e + 4)
+        ke = element_stiffness(mesh.EI[e], L)
+        K[idx, idx] += ke
+        D[idx, idx] += mesh.mu[e] * ke
+        G[idx, idx] += element_geometric_stiffness(tension[e], L)
+    return K[2:, 2:], D[2:, 2:], G[2:, 2:]
+
+
+def mass_vector(mesh: BeamMesh) -> np.ndarray:
+    """Diagonal of the lumped mass matrix on (w_1, theta_1, ..., w_n, theta_n)."""
+    m = np.empty(2 * mesh.n)
+    m[0::2] = mesh.mass
+    m[1::2] = mesh.rotary
+    return m
+
+
+def softening_matrix(mesh: BeamMesh) -> np.ndarray:
+    """Spin softening per unit Omega^2 of in-plane bending: the translational masses, (2n, 2n)."""
+    m = mass_vector(mesh)
+    m[1::2] = 0.0
+    return np.diag(m)
+
+
+def classical_matrices(mesh: BeamMesh, omega: float = 0.0, spin_softening: bool = False
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Nodal M, K, D on the free DOFs (w_1, theta_1, ..., w_n, theta_n), root clamped.
+
+    K = K_e + Omega^2 K_g (- Omega^2 M_t with ``spin_softening``); D = mu K_e.
+    """
+    K, D, G = _assemble(mesh)
+    K_total = K + omega**2 * G
+    if spin_softening:
+        K_total = K_total - omega**2 * softening_matrix(mesh)
+    return np.diag(mass_vector(mesh)), K_total, D
+
+
+def geometric_matrix(mesh: BeamMesh) -> np.ndarray:
+    """K_g per unit Omega^2 on the free DOFs."""
+    return _assemble(mesh)[2]
+
+
+def relative_displacement_map(mesh: BeamMesh) -> np.ndarray:
+    """A with q_rel = A d: free-node displacements relative to the root's rigid motion.
+
+    q_rel = (w_1, theta_1, ..., w_n, theta_n); d = (d_1, ..., d_n), d_e = (delta_e, phi_e).
+    """
+    n = mesh.n
+    A = np.zeros((2 * n, 2 * n))
+    for b in range(n):
+        for e in range(b + 1):
+            A[2 * b, 2 * e] = 1.0
+            A[2 * b, 2 * e + 1] = mesh.x[b] - mesh.x[e]   # rotation of element e's end node, lever to node b
+            A[2 * b + 1, 2 * e + 1] = 1.0
+    return A
+
+
+def rod_classical_matrices(mesh: RodMesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Torsion rod: nodal M, K, D on the free rotations, root clamped."""
+    size = mesh.n + 1
+    K, D = np.zeros((size, size)), np.zeros((size, size))
+    for e, L in enumerate(mesh.L):
+        ke = mesh.GJ[e] / L * np.array([[1.0, -1.0], [-1.0, 1.0]])
+        K[e:e + 2, e:e + 2] += ke
+        D[e:e + 2, e:e + 2] += mesh.mu[e] * ke
+    return np.diag(mesh.inertia), K[1:, 1:], D[1:, 1:]
+
+
+def modes_from_matrices(M: np.ndarray, K: np.ndarray, D: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Undamped natural frequencies (rad/s), modal damping ratios and mode shapes.
+
+    Solves K phi = w^2 M phi (M diagonal, positive); the damping ratio of each mode is
+    phi^T D phi / (2 w phi^T M phi), exact for R = mu K (classical damping) and the usual
+    modal approximation when K carries the centrifugal term. Shapes are mass-normalised columns.
+    """
+    Ls = np.sqrt(np.diag(M))
+    Ks = K / np.outer(Ls, Ls)
+    w2, v = np.linalg.eigh(0.5 * (Ks + Ks.T))
+    order = np.argsort(w2)
+    w2, v = w2[order], v[:, order]
+    shapes = v / Ls[:, None]
+    wn = np.sqrt(np.clip(w2, 0.0, None))
+    modal_d = np.einsum("ik,ij,jk->k", shapes, D, shapes)
+    zeta = np.where(wn > 0, modal_d / (2.0 * np.where(wn > 0, wn, 1.0)), 0.0)
+    return wn, zeta, shapes

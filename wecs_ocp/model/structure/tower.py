@@ -1,0 +1,116 @@
+"""The flexible tower: fore-aft and side-side Rayleigh beams with the tower-top body (paper §2.2.3).
+
+Paper eqs. 18-19, with the tower clamped at the base (Sf = 0) and the tower-top body (nacelle,
+hub and whatever of the rotor is not modelled as flexible) as a rigid mass and rotary inertia at
+the top node. The paper models fore-aft bending only; side-side bending, needed by the Campbell
+analysis, uses the same (tubular, axisymmetric) sections.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import casadi as ca
+import numpy as np
+
+from ...parameters import TowerParams, Turbine
+from ..component import Component, Port, Signal, make_component
+from ..modes import ModalResult
+from .beam import BeamMesh, beam_mesh, classical_matrices, refine
+from .blade import _collect, _ro
+from .planar import beam_expressions
+
+
+def refine_tower(tower: TowerParams, sections: int) -> TowerParams:
+    """The tower on ``sections`` equal sections (mass and rotary inertia totals preserved,
+    EI combined as compliances, damping length-averaged)."""
+    if sections == tower.n_sections:
+        return tower
+    edges = np.concatenate([[0.0], np.cumsum(tower.length)])
+    new_edges, v = refine(edges, sections, totals={"mass": tower.mass, "rotary_inertia": tower.rotary_inertia},
+                          stiffness={"I": tower.I}, average={"damping": tower.damping})
+    return replace(tower, length=_ro(np.diff(new_edges)), mass=_ro(v["mass"]),
+                   rotary_inertia=_ro(v["rotary_inertia"]), I=_ro(v["I"]), damping=_ro(v["damping"]))
+
+
+@dataclass(frozen=True)
+class TowerStructure:
+    """The tower mesh (one per bending direction; they are equal) with its top body."""
+
+    params: TowerParams
+    mesh: BeamMesh
+    top_mass: float
+    top_inertia: float
+
+    @property
+    def n(self) -> int:
+        return self.mesh.n
+
+
+def tower_structure(tower: TowerParams, top_mass: float, top_inertia: float, sections: int | None = None
+                    ) -> TowerStructure:
+    """Mesh of the tower on ``sections`` sections carrying a top body of ``top_mass`` (kg)
+    and ``top_inertia`` (kg m^2) at its top node."""
+    t = refine_tower(tower, sections) if sections else tower
+    mesh = beam_mesh(t.length, t.E * t.I, t.mass, t.rotary_inertia, t.damping, tip_mass=top_mass,
+                     tip_inertia=top_inertia)
+    return TowerStructure(params=t, mesh=mesh, top_mass=top_mass, top_inertia=top_inertia)
+
+
+def tower_component(structure: TowerStructure, name: str = "tower") -> Component:
+    """The tower as a component.
+
+    States, for each direction ``fa`` (fore-aft, positive downwind) and ``ss`` (side-side):
+    ``{dir}.v{i}``, ``{dir}.w{i}`` (m/s, rad/s) of node i (section centres, the last node is the
+    top), ``{dir}.d{i}``, ``{dir}.phi{i}`` (m, rad) deformation of element i.
+
+    Ports
+    -----
+    top_fa_force, top_fa_moment, top_ss_force, top_ss_moment : effort in (``top_fa.force`` N,
+        ``top_fa.moment`` N m ON the tower top, ...), flow out (``top_fa.v`` m/s, ``top_fa.w``
+        rad/s, ...).
+
+    Outputs also ``top_fa.deflection``, ``top_ss.deflection`` (m), ``top_fa.acceleration`` and
+    ``top_ss.acceleration`` (m/s^2), and the base reactions ``base_fa.force``,
+    ``base_fa.moment``, ``base_ss.force``, ``base_ss.moment`` (N, N m, ON the tower from the
+    foundation).
+    """
+    n = structure.n
+    sx = ca.SX.sym
+    states, xs, odes, inputs, us, outputs, ys = [], [], [], [], [], [], []
+    energy, diss = 0.0, 0.0
+    for d in ("fa", "ss"):
+        V, D = sx(f"V{d}", 2 * n), sx(f"D{d}", 2 * n)
+        F, Mo = sx(f"F{d}"), sx(f"M{d}")
+        loads = ca.vertcat(ca.SX.zeros(2 * n - 2), F, Mo)
+        b = beam_expressions(structure.mesh, V, D, ca.SX.zeros(2), loads)
+        states += [s for i in range(1, n + 1) for s in (Signal(f"{d}.v{i}", "m/s"), Signal(f"{d}.w{i}", "rad/s"))]
+        states += [s for i in range(1, n + 1) for s in (Signal(f"{d}.d{i}", "m"), Signal(f"{d}.phi{i}", "rad"))]
+        xs += [V, D]
+        odes.append(b.ode)
+        inputs += [Signal(f"top_{d}.force", "N"), Signal(f"top_{d}.moment", "N*m")]
+        us += [F, Mo]
+        outputs += [Signal(f"top_{d}.v", "m/s"), Signal(f"top_{d}.w", "rad/s"), Signal(f"top_{d}.deflection", "m"),
+                    Signal(f"top_{d}.rotation", "rad"), Signal(f"top_{d}.acceleration", "m/s^2"),
+                    Signal(f"base_{d}.force", "N"), Signal(f"base_{d}.moment", "N*m")]
+        ys += [V[-2], V[-1], b.q_rel[-2], b.q_rel[-1], b.node_acceleration[-2], b.root_effort[0], b.root_effort[1]]
+        energy = energy + b.energy
+        diss = diss + b.dissipation
+    # order states as the signals: fa velocities, fa deformations, ss velocities, ss deformations
+    ports = [Port(f"top_{d}_{k}", f"top_{d}.{k}", f"top_{d}.{f}", "effort")
+             for d in ("fa", "ss") for k, f in (("force", "v"), ("moment", "w"))]
+    return make_component(name, states=states, x=ca.vertcat(*xs), ode=ca.vertcat(*odes), inputs=inputs,
+                          u=ca.vertcat(*us), outputs=outputs, y=ca.vertcat(*ys), ports=ports, energy=energy,
+                          dissipation=diss, meta={"sections": n, "height": float(structure.mesh.x[-1])})
+
+
+def tower_modes(turbine: Turbine, sections: int | None = None, top_mass: float | None = None,
+                top_inertia: float | None = None) -> ModalResult:
+    """Clamped-base modes of the tower with a rigid top body (default: nacelle, hub and the
+    rotor as a rigid body, :attr:`Turbine.tower_top_mass` and :attr:`Turbine.tower_top_inertia`).
+
+    Fore-aft and side-side are uncoupled and, the sections being axisymmetric, equal.
+    """
+    s = tower_structure(turbine.tower, turbine.tower_top_mass if top_mass is None else top_mass,
+                        turbine.tower_top_inertia if top_inertia is None else top_inertia, sections)
+    mats = classical_matrices(s.mesh)
+    return _collect("tower", [("fore-aft", mats, s.mesh.x), ("side-side", mats, s.mesh.x)], s.params.n_sections, 0.0)
