@@ -1,0 +1,71 @@
+"""`wecs-ocp info` and `wecs-ocp modes`: JSON contract, plots and bad input."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+from wecs_ocp.cli import main
+
+INFO_KEYS = ["rated_power_w", "rotor_radius_m", "hub_radius_m", "hub_height_m", "n_blades", "gear_ratio",
+             "pole_pairs", "grid_voltage_v", "grid_frequency_hz"]
+NESTED = {"tower": ["section_length_m", "section_mass_kg", "section_EI_nm2", "top_mass_kg", "top_inertia_kgm2"],
+          "blade": ["section_radius_m", "section_length_m", "section_mass_kg", "section_chord_m", "section_twist_deg",
+                    "section_EI_flap_nm2", "section_EI_edge_nm2", "section_GJ_nm2", "section_torsional_inertia_kgm2"],
+          "generator": ["Rs_ohm", "Rr_ohm", "Lls_h", "Llr_h", "Lm_h", "inertia_kgm2"]}
+
+
+def run_json(capsys, *args):
+    assert main([*args, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_info_json(capsys):
+    out = run_json(capsys, "info")
+    for k in INFO_KEYS:
+        assert k in out
+    for group, keys in NESTED.items():
+        for k in keys:
+            assert k in out[group], f"{group}.{k}"
+    assert out["gear_ratio"] == pytest.approx(60.0)
+    assert out["blade"]["section_twist_deg"] == pytest.approx([7.65, 4.53, 2.72])
+    assert out["tower"]["section_EI_nm2"][0] == pytest.approx(2.1e11 * 1.474)
+
+
+@pytest.mark.parametrize("component", ["tower", "blade"])
+def test_modes_json_and_plot(capsys, tmp_path, component):
+    plot = tmp_path / "shapes.png"
+    out = run_json(capsys, "modes", "--component", component, "--sections", "12", "--plot", str(plot))
+    assert set(out) >= {"component", "sections", "rotor_speed_rpm", "frequencies_hz", "damping_ratios", "names"}
+    assert out["sections"] == 12
+    assert out["frequencies_hz"] == sorted(out["frequencies_hz"])
+    assert len(out["names"]) == len(out["frequencies_hz"]) == len(out["damping_ratios"])
+    assert plot.stat().st_size > 10_000
+
+
+def test_modes_text(capsys):
+    assert main(["modes", "--component", "blade", "--rotor-speed", "50"]) == 0
+    text = capsys.readouterr().out
+    assert "blade 1st flap" in text and "Hz" in text
+
+
+@pytest.mark.parametrize("args, message", [
+    (["modes", "--component", "tower", "--sections", "0"], "--sections must be a positive"),
+    (["modes", "--component", "blade", "--rotor-speed", "-5"], "--rotor-speed must be >= 0"),
+    (["modes", "--component", "tower", "--plot", "x.gif"], "expected a .png"),
+    (["info", "--turbine", "no/such/file.toml"], "cannot read the turbine file"),
+])
+def test_bad_arguments_exit_2(capsys, args, message):
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+
+
+def test_bad_turbine_file_from_the_shell(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("schema = 1\nname = 'x'\ndescription = 'y'\n[turbine]\nrated_powr = 1\n")
+    r = subprocess.run([sys.executable, "-m", "wecs_ocp.cli", "info", "--turbine", str(bad)],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2
+    assert "Traceback" not in r.stderr
+    assert "turbine.rated_powr" in r.stderr and "Did you mean 'rated_power'" in r.stderr
