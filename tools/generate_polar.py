@@ -80,6 +80,8 @@ def main(argv: list[str] | None = None) -> int:
 
     at, ref = nfoil(alpha, re_table), nfoil(alpha, RE_MEASURED)
     ref_m = nfoil(a_m, RE_MEASURED)
+    wide = np.arange(-12.0, 25.0, 0.25)
+    ref_wide = nfoil(wide, RE_MEASURED)["CL"]
     d_cl = PchipInterpolator(a_m, cl_m - ref_m["CL"], extrapolate=False)(alpha)
     ok = np.isfinite(cm_m)
     d_cm = PchipInterpolator(a_m[ok], cm_m[ok] - ref_m["CM"][ok], extrapolate=False)(alpha)
@@ -116,7 +118,7 @@ def main(argv: list[str] | None = None) -> int:
         "(-4.1..10.2 deg). Drag: NeuralFoil at Re (the measurement archive lists pressure drag only).",
         f"Beyond the data: AirfoilPrep's Viterna-Corrigan, AR = R / c(0.75 R) = {aspect:.2f}, cd_max = 1.11 + 0.018 AR.",
         f"Raw NeuralFoil at Re = 1e6 vs the measured lift: max |dCL| = {np.max(np.abs(nf_err)):.3f} "
-        f"(CL_max {np.max(ref['CL']):.3f} at {alpha[np.argmax(ref['CL'])]:.1f} deg vs 1.35 at 14.3 deg).",
+        f"(CL_max {np.max(ref_wide):.3f} at {wide[np.argmax(ref_wide)]:.2f} deg vs 1.35 at 14.3 deg).",
         f"This table (Re = {re_table:.3g}) vs the measured lift (Re = 1e6): dCL = "
         f"{', '.join(f'{e:+.3f}' for e in ship_err)} at {', '.join(f'{a:g}' for a in a_m)} deg",
         "(the Reynolds increment; at --reynolds 1e6 the table reproduces the measured points).",

@@ -66,11 +66,9 @@ def check_frame(frame: str) -> None:
         raise ParameterError(f"frame '{frame}' is not known; expected one of {', '.join(FRAMES)}")
 
 
-def coupling_matrix(theta: ca.SX | float) -> ca.SX | np.ndarray:
+def coupling_matrix(theta: float) -> np.ndarray:
     """C(theta) of eq. 45, ``C_ij = cos(theta + b_j - b_i)`` (-), 3 x 3."""
-    rows = [[np.cos if isinstance(theta, float | int | np.floating) else ca.cos][0](theta + PHASE_AXES[j] - PHASE_AXES[i])
-            for j in range(3)] for i in range(3)]
-    return np.array(rows, dtype=float) if isinstance(theta, float | int | np.floating) else ca.blockcat(rows)
+    return np.cos(theta + PHASE_AXES[None, :] - PHASE_AXES[:, None])
 
 
 def park(theta: ca.SX | float) -> ca.SX | np.ndarray:
