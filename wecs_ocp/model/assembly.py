@@ -1,0 +1,329 @@
+"""Assembly: components joined by bonds and signal links into one semi-explicit DAE.
+
+    x' = f(t, x, z, u, p),   0 = g(t, x, z, u, p),   y = h(t, x, z, u, p)
+
+- A :class:`Bond` joins two power ports: one takes the flow and gives the effort, the other
+  the reverse (their causalities must be complementary); the bond imposes f_A = f_B and
+  e_A = -e_B (both ports count power into their own component).
+- A :class:`Link` feeds a signal input from a component output or from an external input of
+  the model (wind, pitch-motor voltages, grid voltage).
+- A :class:`Block` is a memoryless function of its inputs (the BEM of the rotor sections). A
+  block whose Function cannot be evaluated on SX (a rootfinder) is called once in the MX graph.
+
+Every component input must be fed exactly once; an unconnected input is a PortError naming it.
+Inputs are eliminated by substitution (outputs depending on inputs are fine as long as there is
+no algebraic loop; a loop is reported with the inputs that form it).
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import casadi as ca
+import numpy as np
+
+from ..errors import ModelError, PortError
+from .component import Component, Signal
+
+
+@dataclass(frozen=True)
+class Bond:
+    """A power bond between ports ``a`` and ``b``, each ``"component.port"``."""
+
+    a: str
+    b: str
+
+
+@dataclass(frozen=True)
+class Link:
+    """A signal: ``target`` (``"component.input"``) = gain x ``source``, where ``source`` is
+    ``"component.output"`` or ``"input:NAME"``, an external input of the model."""
+
+    source: str
+    target: str
+    gain: float = 1.0
+
+
+@dataclass(frozen=True, eq=False)
+class Block:
+    """A memoryless block y = function(u) between components (no states, no stored energy).
+
+    ``function`` takes one column vector (the inputs, in the order of ``inputs``) and returns
+    one (the outputs). ``expand``: whether it can be evaluated on SX symbols.
+    """
+
+    name: str
+    inputs: tuple[Signal, ...]
+    outputs: tuple[Signal, ...]
+    function: ca.Function
+    expand: bool = False
+
+
+@dataclass(frozen=True, eq=False)
+class Dae:
+    """The assembled model: names, units and the CasADi Functions of the DAE.
+
+    ``function``: (t, x, z, u, p) -> (ode, alg); ``output_function``: (t, x, z, u, p) -> y,
+    where y holds every component output and every resolved component input, named
+    ``component.signal``; ``energy_function``: (t, x, z, u, p) -> (energy H (J), dissipation
+    (W), external power (W), dH/dt (W), modulation power (W)) of the whole model: the external
+    power is the power through the ports fed by links (aerodynamics, electrical sources), dH/dt
+    the exact time derivative of H along the solution, and the modulation power that of the
+    modulating inputs (the centrifugal-stiffening exchange with the rotor speed, which the
+    linear-in-deflection blade leaves out of the hub's equation). Exactly:
+    dH/dt = external power + modulation power - dissipation.
+    """
+
+    name: str
+    states: tuple[Signal, ...]
+    algebraics: tuple[Signal, ...]
+    inputs: tuple[Signal, ...]
+    outputs: tuple[Signal, ...]
+    parameters: tuple[Signal, ...]
+    function: ca.Function
+    output_function: ca.Function
+    energy_function: ca.Function
+    component_energy: ca.Function
+    components: tuple[str, ...]
+    meta: dict[str, object] = field(default_factory=dict)
+
+    @property
+    def n_x(self) -> int:
+        return len(self.states)
+
+    @property
+    def n_z(self) -> int:
+        return len(self.algebraics)
+
+    @property
+    def n_u(self) -> int:
+        return len(self.inputs)
+
+    @cached_property
+    def state_names(self) -> list[str]:
+        return [s.name for s in self.states]
+
+    @cached_property
+    def algebraic_names(self) -> list[str]:
+        return [s.name for s in self.algebraics]
+
+    @cached_property
+    def input_names(self) -> list[str]:
+        return [s.name for s in self.inputs]
+
+    @cached_property
+    def output_names(self) -> list[str]:
+        return [s.name for s in self.outputs]
+
+    @cached_property
+    def _lookup(self) -> dict[str, dict[str, int]]:
+        return {k: {n: i for i, n in enumerate(v)} for k, v in
+                (("x", self.state_names), ("z", self.algebraic_names), ("u", self.input_names),
+                 ("y", self.output_names))}
+
+    def index(self, kind: str, name: str) -> int:
+        """Position of a named variable; kind is 'x', 'z', 'u' or 'y'."""
+        try:
+            return self._lookup[kind][name]
+        except KeyError:
+            import difflib
+            close = difflib.get_close_matches(name, self._lookup[kind], n=3)
+            hint = f"; did you mean {', '.join(close)}?" if close else ""
+            raise ModelError(f"{self.name}: no {kind}-variable '{name}'{hint}") from None
+
+    def indices(self, kind: str, prefix: str) -> list[int]:
+        """Positions of all variables of a kind whose names start with ``prefix``."""
+        return [i for n, i in self._lookup[kind].items() if n.startswith(prefix)]
+
+
+def _split(ref: str, what: str) -> tuple[str, str]:
+    if "." not in ref:
+        raise PortError(f"'{ref}' is not a {what} reference of the form component.name")
+    comp, local = ref.split(".", 1)
+    return comp, local
+
+
+def assemble(name: str, components: Sequence[Component], bonds: Sequence[Bond] = (), links: Sequence[Link] = (),
+             inputs: Sequence[Signal] = (), blocks: Sequence[Block] = (), meta: dict[str, object] | None = None) -> Dae:
+    """Join components into one DAE.
+
+    Raises
+    ------
+    PortError
+        Unknown component, port or signal; incompatible causality; an input fed twice or not at
+        all (the message names it); an algebraic loop.
+    """
+    comps = {c.name: c for c in components}
+    if len(comps) != len(components):
+        raise ModelError(f"{name}: component names must be unique")
+    sx_blocks = [b for b in blocks if b.expand]
+    mx_blocks = [b for b in blocks if not b.expand]
+    for b in sx_blocks:  # an SX-capable block is a stateless component
+        u_b = ca.SX.sym(f"{b.name}_u", len(b.inputs))
+        comps[b.name] = _block_component(b, u_b)
+    cut = {b.name: ca.SX.sym(f"{b.name}_y", len(b.outputs)) for b in mx_blocks}
+    cut_inputs = {b.name: ca.SX.sym(f"{b.name}_u", len(b.inputs)) for b in mx_blocks}
+    ext = ca.SX.sym("u", len(inputs))
+    ext_index = {s.name: i for i, s in enumerate(inputs)}
+
+    def output_expr(ref: str) -> ca.SX:
+        if ref.startswith("input:"):
+            key = ref[len("input:"):]
+            if key not in ext_index:
+                raise PortError(f"{name}: link source '{ref}' is not a declared external input")
+            return ext[ext_index[key]]
+        comp, local = _split(ref, "signal")
+        if comp in cut:
+            b = next(bb for bb in mx_blocks if bb.name == comp)
+            names = [s.name for s in b.outputs]
+            if local not in names:
+                raise PortError(f"{name}: block {comp} has no output '{local}'")
+            return cut[comp][names.index(local)]
+        if comp not in comps:
+            raise PortError(f"{name}: unknown component '{comp}' in '{ref}'")
+        c = comps[comp]
+        return c.y[c.index("y", local)]
+
+    # the definition of every component input, and of every MX-block input
+    defs: dict[tuple[str, int], ca.SX] = {}
+
+    def assign(comp: str, local: str, expr: ca.SX, origin: str) -> None:
+        if comp in cut_inputs:
+            b = next(bb for bb in mx_blocks if bb.name == comp)
+            names = [s.name for s in b.inputs]
+            if local not in names:
+                raise PortError(f"{name}: block {comp} has no input '{local}'")
+            key = (comp, names.index(local))
+        else:
+            if comp not in comps:
+                raise PortError(f"{name}: unknown component '{comp}' in {origin}")
+            key = (comp, comps[comp].index("u", local))
+        if key in defs:
+            raise PortError(f"{name}: input '{comp}.{local}' is fed twice (again by {origin})")
+        defs[key] = expr
+
+    bonded: set[tuple[str, str]] = set()
+    for bd in bonds:
+        (ca_, pa), (cb, pb) = _split(bd.a, "port"), _split(bd.b, "port")
+        for c in (ca_, cb):
+            if c not in comps:
+                raise PortError(f"{name}: unknown component '{c}' in bond {bd.a} -- {bd.b}")
+        A, B = comps[ca_].port(pa), comps[cb].port(pb)
+        if A.input_side == B.input_side:
+            raise PortError(f"{name}: bond {bd.a} -- {bd.b}: both ports take the {A.input_side} as input; "
+                            "one must take the effort and the other the flow")
+        for (c1, P1), (c2, P2) in (((ca_, A), (cb, B)), ((cb, B), (ca_, A))):
+            if P1.input_side == "effort":
+                assign(c1, P1.effort, -comps[c2].y[comps[c2].index("y", P2.effort)], f"bond {bd.a} -- {bd.b}")
+            else:
+                assign(c1, P1.flow, comps[c2].y[comps[c2].index("y", P2.flow)], f"bond {bd.a} -- {bd.b}")
+        bonded |= {(ca_, pa), (cb, pb)}
+    for lk in links:
+        comp, local = _split(lk.target, "input")
+        assign(comp, local, lk.gain * output_expr(lk.source), f"link {lk.source} -> {lk.target}")
+
+    order = [c for c in comps.values()]
+    missing = [f"{c.name}.{s.name}" for c in order for i, s in enumerate(c.inputs) if (c.name, i) not in defs]
+    missing += [f"{b.name}.{s.name}" for b in mx_blocks for i, s in enumerate(b.inputs) if (b.name, i) not in defs]
+    if missing:
+        raise PortError(f"{name}: unconnected input(s): {', '.join(missing[:12])}"
+                        + (f" and {len(missing) - 12} more" if len(missing) > 12 else "")
+                        + "; bond their port, link them, or declare them as external inputs")
+
+    U = ca.vertcat(*[c.u for c in order])
+    D = ca.vertcat(*[defs[(c.name, i)] for c in order for i in range(c.u.shape[0])])
+    resolved = D
+    for _ in range(U.shape[0] + 1):
+        if not ca.depends_on(resolved, U):
+            break
+        resolved = ca.substitute(resolved, U, resolved)
+    else:
+        loop = [f"{c.name}.{s.name}" for c in order for i, s in enumerate(c.inputs)]
+        dep = ca.jacobian(resolved, U).sparsity()
+        looped = sorted({loop[j] for j in dep.get_col()})
+        raise PortError(f"{name}: algebraic loop through the inputs {', '.join(looped[:8])}")
+
+    def sub(expr: ca.SX) -> ca.SX:
+        return ca.substitute(expr, U, resolved)
+
+    X = ca.vertcat(*[c.x for c in order])
+    Z = ca.vertcat(*[c.z for c in order])
+    block_in = ca.vertcat(*[sub(ca.vertcat(*[defs[(b.name, i)] for i in range(len(b.inputs))])) for b in mx_blocks]) \
+        if mx_blocks else ca.SX(0, 1)
+    C = ca.vertcat(*cut.values()) if cut else ca.SX(0, 1)
+    if mx_blocks and ca.depends_on(block_in, C):
+        raise PortError(f"{name}: the inputs of block(s) {', '.join(b.name for b in mx_blocks)} depend on their "
+                        "own outputs (algebraic loop through a rootfinder block)")
+    ode, alg = sub(ca.vertcat(*[c.ode for c in order])), sub(ca.vertcat(*[c.alg for c in order]))
+    y = ca.vertcat(sub(ca.vertcat(*[c.y for c in order])), resolved)
+    energies = ca.vertcat(*[sub(c.energy) for c in order])
+    dissipations = ca.vertcat(*[sub(c.dissipation) for c in order])
+    ext_power = 0
+    for c in order:
+        for p in c.ports:
+            if (c.name, p.name) not in bonded:
+                ext_power = ext_power + c._signal_expr(p.effort) * c._signal_expr(p.flow)
+    ext_power = sub(ca.SX(ext_power))
+    # power injected by modulating inputs (centrifugal stiffening): dH_c/du . du/dt along the solution
+    mod_power = ca.SX(0)
+    offset = 0
+    for c in order:
+        for k in c.modulating:
+            i = c.index("u", k)
+            rate = ca.mtimes(ca.jacobian(resolved[offset + i], X), ode)
+            mod_power = mod_power + sub(ca.jacobian(c.energy, c.u[i])) * rate
+        offset += c.u.shape[0]
+    H = ca.sum1(energies)
+    dHdt = ca.mtimes(ca.jacobian(H, X), ode)
+
+    t, p = ca.SX.sym("t"), ca.SX.sym("p", 0)
+    core = ca.Function(f"{name}_core", [t, X, Z, ext, C, p],
+                       [ode, alg, y, ca.vertcat(H, ca.sum1(dissipations), ext_power, dHdt, mod_power), energies,
+                        dissipations])
+    pre = ca.Function(f"{name}_blocks_in", [t, X, Z, ext, p], [block_in])
+
+    tm, Xm, Zm, Um, Pm = (ca.MX.sym(k, n) for k, n in (("t", 1), ("x", X.shape[0]), ("z", Z.shape[0]),
+                                                        ("u", ext.shape[0]), ("p", 0)))
+    if mx_blocks:
+        bin_ = pre(tm, Xm, Zm, Um, Pm)
+        outs, k = [], 0
+        for b in mx_blocks:
+            outs.append(b.function(bin_[k:k + len(b.inputs)]))
+            k += len(b.inputs)
+        Cm = ca.vertcat(*outs)
+        res = core(tm, Xm, Zm, Um, Cm, Pm)
+        args, names = [tm, Xm, Zm, Um, Pm], ["t", "x", "z", "u", "p"]
+    else:
+        res = core(t, X, Z, ext, ca.SX(0, 1), p)
+        args, names = [t, X, Z, ext, p], ["t", "x", "z", "u", "p"]
+    f = ca.Function(f"{name}_dae", args, [res[0], res[1]], names, ["ode", "alg"])
+    h = ca.Function(f"{name}_outputs", args, [res[2]], names, ["y"])
+    e = ca.Function(f"{name}_energy", args, [res[3][k] for k in range(5)], names,
+                    ["energy", "dissipation", "external_power", "dHdt", "modulation_power"])
+    ce = ca.Function(f"{name}_component_energy", args, [res[4], res[5]], names, ["energy", "dissipation"])
+
+    states = tuple(Signal(f"{c.name}.{s.name}", s.unit, s.description) for c in order for s in c.states)
+    algs = tuple(Signal(f"{c.name}.{s.name}", s.unit, s.description) for c in order for s in c.algebraics)
+    outs_sig = tuple(Signal(f"{c.name}.{s.name}", s.unit, s.description) for c in order for s in c.outputs)
+    outs_sig += tuple(Signal(f"{c.name}.{s.name}", s.unit, s.description) for c in order for s in c.inputs)
+    return Dae(name=name, states=states, algebraics=algs, inputs=tuple(inputs), outputs=outs_sig, parameters=(),
+               function=f, output_function=h, energy_function=e, component_energy=ce,
+               components=tuple(c.name for c in order), meta=dict(meta or {}))
+
+
+def _block_component(b: Block, u: ca.SX) -> Component:
+    from .component import make_component
+    y = b.function(u)
+    return make_component(b.name, states=[], x=ca.SX(0, 1), ode=ca.SX(0, 1), inputs=list(b.inputs), u=u,
+                          outputs=list(b.outputs), y=y)
+
+
+def evaluate(dae: Dae, x: np.ndarray, z: np.ndarray | None = None, u: np.ndarray | None = None,
+             t: float = 0.0) -> dict[str, np.ndarray]:
+    """Numeric ode, alg and outputs at one point."""
+    z = np.zeros(dae.n_z) if z is None else z
+    u = np.zeros(dae.n_u) if u is None else u
+    f = dae.function(t, x, z, u, [])
+    return {"ode": np.array(f[0]).ravel(), "alg": np.array(f[1]).ravel(),
+            "y": np.array(dae.output_function(t, x, z, u, [])).ravel()}
