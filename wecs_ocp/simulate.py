@@ -1,0 +1,184 @@
+"""Time simulation of an assembled DAE with IDAS (SUNDIALS, through CasADi).
+
+The inputs are functions of time inside the DAE (wind histories as CasADi interpolants), so one
+IDAS run covers a whole chunk of the output grid; the run is split into a few chunks only to
+report progress and to keep what was computed if IDAS fails. The energy audit integrates the
+external power, the dissipation and the modulation power as quadratures alongside.
+"""
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .errors import ParameterError, SimulationError
+from .model.assembly import Dae
+from .results import TimeSeries
+from .wind import WindSeries
+
+InputSpec = float | WindSeries | ca.Function
+
+
+@dataclass(frozen=True)
+class SimulationOptions:
+    """IDAS settings: rtol, atol (relative and absolute tolerances), max_step (s, 0 = free),
+    chunks (pieces of the run, for progress and partial results)."""
+
+    rtol: float = 1e-6
+    atol: float = 1e-6
+    max_step: float = 0.0
+    chunks: int = 20
+
+
+def _input_function(dae: Dae, inputs: Mapping[str, InputSpec]) -> ca.Function:
+    t = ca.MX.sym("t")
+    exprs = []
+    for name in dae.input_names:
+        if name not in inputs:
+            raise ParameterError(f"{dae.name}: no value given for the input '{name}'; inputs: {', '.join(dae.input_names)}")
+        spec = inputs[name]
+        if isinstance(spec, WindSeries):
+            exprs.append(spec.casadi()(t))
+        elif isinstance(spec, ca.Function):
+            exprs.append(spec(t))
+        else:
+            v = float(spec)
+            if not math.isfinite(v):
+                raise ParameterError(f"input '{name}' = {spec} is not finite")
+            exprs.append(ca.MX(v))
+    unknown = set(inputs) - set(dae.input_names)
+    if unknown:
+        raise ParameterError(f"{dae.name}: unknown input(s) {', '.join(sorted(unknown))}; inputs: {', '.join(dae.input_names)}")
+    return ca.Function("inputs", [t], [ca.vertcat(*exprs) if exprs else ca.MX(0, 1)])
+
+
+def simulate(dae: Dae, t_end: float, x0: np.ndarray, inputs: Mapping[str, InputSpec], *, dt: float = 0.01,
+             z0: np.ndarray | None = None, t0: float = 0.0, options: SimulationOptions | None = None,
+             progress: Callable[[float, float], None] | None = None) -> TimeSeries:
+    """Integrate the DAE from t0 to t_end with outputs every ``dt`` seconds.
+
+    Returns a :class:`TimeSeries` of every state, algebraic variable, output and input, plus
+    ``energy.*`` columns (stored energy and the time integrals of external power, dissipation and
+    modulation power, J). ``progress(t, t_end)`` is called after each chunk.
+
+    Raises
+    ------
+    SimulationError
+        IDAS failed; ``.partial`` holds the TimeSeries up to the last completed chunk and the
+        message names the time, the fastest-growing state and a hint.
+    ParameterError
+        Bad arguments (non-finite initial state, missing inputs, t_end <= t0).
+    """
+    opts = options or SimulationOptions()
+    if not t_end > t0 or not dt > 0:
+        raise ParameterError(f"simulate: expected t_end > t0 and dt > 0, got t0 = {t0}, t_end = {t_end}, dt = {dt}")
+    x0 = np.asarray(x0, dtype=float)
+    if x0.shape != (dae.n_x,) or not np.all(np.isfinite(x0)):
+        raise ParameterError(f"simulate: initial state must be {dae.n_x} finite numbers")
+    z0 = np.zeros(dae.n_z) if z0 is None else np.asarray(z0, dtype=float)
+    u_of_t = _input_function(dae, inputs)
+    n_out = int(round((t_end - t0) / dt))
+    grid = t0 + dt * np.arange(n_out + 1)
+    grid[-1] = t_end
+    chunks = max(1, min(opts.chunks, n_out))
+    per = int(math.ceil(n_out / chunks))
+
+    # one integrator over a chunk of `per` output steps, with the chunk's start time as a parameter
+    tau, t_start = ca.MX.sym("tau"), ca.MX.sym("t_start")
+    x, z = ca.MX.sym("x", dae.n_x), ca.MX.sym("z", dae.n_z)
+    t_abs = t_start + tau
+    u = u_of_t(t_abs)
+    ode, alg = dae.function(t_abs, x, z, u, ca.MX(0, 1))
+    _h, diss, ext, _dhdt, mod = dae.energy_function(t_abs, x, z, u, ca.MX(0, 1))
+    quad = ca.vertcat(ext, diss, mod)
+    spec = {"x": x, "z": z, "p": t_start, "t": tau, "ode": ode, "alg": alg, "quad": quad}
+    iopts: dict[str, object] = {"abstol": opts.atol, "reltol": opts.rtol, "calc_ic": True}
+    if opts.max_step > 0:
+        iopts["max_step_size"] = opts.max_step
+    integrators: dict[int, ca.Function] = {}
+
+    def integrator(steps: int) -> ca.Function:   # at most two: full chunks and the last one
+        if steps not in integrators:
+            integrators[steps] = ca.integrator("sim", "idas", spec, 0.0, dt * np.arange(1, steps + 1), iopts)
+        return integrators[steps]
+    out_fn = dae.output_function
+
+    rows_x, rows_z, times, quads = [x0], [z0], [grid[0]], [np.zeros(3)]
+    xk, zk, qk = x0, z0, np.zeros(3)
+    k = 0
+    wall = time.perf_counter()
+    while k < n_out:
+        steps = min(per, n_out - k)
+        tk = grid[k]
+        try:
+            res = integrator(steps)(x0=xk, z0=zk, p=tk)
+        except RuntimeError as exc:
+            partial = _collect(dae, out_fn, u_of_t, times, rows_x, rows_z, quads, wall, complete=False)
+            worst = _worst_state(dae, xk, zk, u_of_t(tk))
+            raise SimulationError(
+                f"IDAS failed between t = {tk:.4g} s and t = {tk + steps * dt:.4g} s ({str(exc).splitlines()[-1][:160]}); "
+                f"fastest-changing state at t = {tk:.4g} s: {worst}. Hint: check the parameters for non-physical "
+                "values, shorten the step (--dt) or tighten the tolerances. The results up to t = "
+                f"{times[-1]:.4g} s are kept.", partial=partial) from None
+        xs = np.array(res["xf"]).reshape(dae.n_x, steps)
+        zs = np.array(res["zf"]).reshape(dae.n_z, steps)
+        qs = np.array(res["qf"]).reshape(3, steps)
+        for j in range(steps):
+            rows_x.append(xs[:, j])
+            rows_z.append(zs[:, j])
+            quads.append(qk + qs[:, j])
+            times.append(grid[k + j + 1])
+        bad = ~np.isfinite(xs)
+        if bad.any():
+            partial = _collect(dae, out_fn, u_of_t, times, rows_x, rows_z, quads, wall, complete=False)
+            raise SimulationError(f"non-finite state {dae.state_names[int(np.argmax(bad.any(axis=1)))]} after "
+                                  f"t = {tk:.4g} s", partial=partial)
+        xk, zk, qk = xs[:, steps - 1], zs[:, steps - 1], qk + qs[:, steps - 1]
+        k += steps
+        if progress is not None:
+            progress(float(grid[k]), float(t_end))
+    return _collect(dae, out_fn, u_of_t, times, rows_x, rows_z, quads, wall, complete=True)
+
+
+def _worst_state(dae: Dae, x: np.ndarray, z: np.ndarray, u: ca.DM) -> str:
+    try:
+        f = np.array(dae.function(0.0, x, z, u, [])[0]).ravel()
+        i = int(np.argmax(np.abs(f) / (np.abs(x) + 1.0)))
+        return f"{dae.state_names[i]} = {x[i]:.4g} (rate {f[i]:.4g})"
+    except RuntimeError:
+        return "unavailable (the model cannot be evaluated there)"
+
+
+def _collect(dae: Dae, out_fn: ca.Function, u_of_t: ca.Function, times: list[float],
+             rows_x: list[np.ndarray], rows_z: list[np.ndarray], quads: list[np.ndarray], wall: float,
+             complete: bool) -> TimeSeries:
+    t = np.array(times)
+    X, Z, Q = np.array(rows_x), np.array(rows_z).reshape(len(t), dae.n_z), np.array(quads)
+    U = np.array(u_of_t.map(len(t))(t.reshape(1, -1))).reshape(dae.n_u, len(t)).T if dae.n_u else np.zeros((len(t), 0))
+    Y = np.array(out_fn.map(len(t))(t.reshape(1, -1), X.T, Z.T, U.T, np.zeros((0, len(t))))).T
+    Hs = _energy(dae, t, X, Z, U)
+    names = dae.state_names + dae.algebraic_names + dae.output_names + [f"input.{n}" for n in dae.input_names]
+    names += ["energy.stored", "energy.external", "energy.dissipated", "energy.modulation"]
+    units = [s.unit for s in dae.states] + [s.unit for s in dae.algebraics] + [s.unit for s in dae.outputs]
+    units += [s.unit for s in dae.inputs] + ["J"] * 4
+    data = np.hstack([X, Z, Y, U, Hs.reshape(-1, 1), Q])
+    meta = {"model": dae.name, "complete": complete, "wall_time_s": time.perf_counter() - wall,
+            **{k: v for k, v in dae.meta.items() if isinstance(v, str | int | float | bool)}}
+    return TimeSeries(t, tuple(names), tuple(units), data, meta)
+
+
+def _energy(dae: Dae, t: np.ndarray, X: np.ndarray, Z: np.ndarray, U: np.ndarray) -> np.ndarray:
+    f = dae.energy_function.map(len(t))
+    return np.array(f(t.reshape(1, -1), X.T, Z.T, U.T, np.zeros((0, len(t))))[0]).ravel()
+
+
+def energy_balance_error(result: TimeSeries) -> float:
+    """|Delta H - integral(external + modulation - dissipation)| over integral |external| (-)."""
+    dH = result["energy.stored"][-1] - result["energy.stored"][0]
+    ext, diss, mod = (result[f"energy.{k}"][-1] for k in ("external", "dissipated", "modulation"))
+    scale = max(abs(ext), abs(diss), abs(dH), 1e-12)
+    return float(abs(dH - (ext + mod - diss)) / scale)
