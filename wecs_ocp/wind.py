@@ -164,22 +164,18 @@ def turbulence(mean: float, t_end: float, *, seed: int, hub_height: float, categ
 
 
 def _pyconturb_series(mean: float, sigma: float, hub_height: float, n: int, dt: float, seed: int) -> np.ndarray:
+    """Longitudinal turbulence at the hub point from PyConTurb (Kaimal spectrum, IEC)."""
     try:
-        import pandas as pd
-        from pyconturb import gen_turb
-        from pyconturb.spectral import kaimal_spectrum  # noqa: F401 (checks the API is there)
+        from pyconturb import gen_spat_grid, gen_turb
+        from pyconturb.sig_models import constant_sig
+        from pyconturb.wind_profiles import constant_profile
     except ImportError as exc:
         raise WindInputError("the 'pyconturb' generator needs the extra: pip install 'wecs-ocp[turbulence]'"
                              f" ({exc})") from None
-    spat = pd.DataFrame([[0], [0.0], [0.0], [hub_height]], index=["k", "x", "y", "z"], columns=["u_p0"])
-    t_total = n * dt
-
-    def sig(k, y, z, **_):
-        return np.full(np.shape(k), sigma, dtype=float)
-
-    box = gen_turb(spat, T=t_total, dt=dt, u_ref=mean, z_ref=hub_height, sig_func=sig, seed=seed,
-                   wsp_func=lambda y, z, **_: np.full(np.shape(z), mean, dtype=float))
-    return np.asarray(box.iloc[:, 0].to_numpy()[:n] - mean, dtype=float)
+    spat = gen_spat_grid(0.0, hub_height, comps=[0])
+    box = gen_turb(spat, T=n * dt, nt=n, u_ref=mean, z_ref=hub_height, seed=seed, wsp_func=constant_profile,
+                   sig_func=constant_sig, sig_vals=[sigma], comps=[0])
+    return np.asarray(box.iloc[:, 0].to_numpy(), dtype=float) - mean
 
 
 def extreme_operating_gust(mean: float, t_start: float, t_end: float, *, rotor_diameter: float,

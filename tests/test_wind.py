@@ -1,0 +1,90 @@
+"""Wind inputs: the paper cases, IEC formulas, the turbulence spectrum and bad wind files."""
+import importlib.util
+
+import numpy as np
+import pytest
+from scipy.signal import welch
+
+from wecs_ocp import wind
+from wecs_ocp.errors import WindInputError
+
+
+def test_paper_constant_case():
+    w = wind.paper_constant()
+    assert w(np.array([0.0, 10.0, 30.0, 50.0, 100.0])) == pytest.approx([5, 5, 9, 13, 13])
+    assert float(w.casadi()(30.0)) == pytest.approx(9.0)
+
+
+def test_ntm_sigma_iec():
+    # IEC 61400-1 ed. 3 eq. (11): sigma_1 = I_ref (0.75 V_hub + 5.6), category A I_ref = 0.16
+    assert wind.ntm_sigma(10.0, "A") == pytest.approx(0.16 * 13.1)
+    assert wind.ntm_sigma(16.0, ti=0.14) == pytest.approx(2.24)
+
+
+def band_psd(series, dt):
+    f, p = welch(series - series.mean(), fs=1 / dt, nperseg=2048)
+    bands = [(0.01, 0.05), (0.05, 0.2), (0.2, 1.0)]
+    return np.array([p[(f >= a) & (f < b)].mean() for a, b in bands]), bands
+
+
+def test_kaimal_series_matches_its_spectrum():
+    mean, dt = 12.0, 0.1
+    w = wind.turbulence(mean, 3600.0, seed=7, hub_height=67.0, category="B", dt=dt)
+    assert np.std(w.speed) == pytest.approx(wind.ntm_sigma(mean, "B"), rel=0.02)
+    got, bands = band_psd(w.speed, dt)
+    want = np.array([wind.kaimal_psd(np.linspace(a, b, 50), mean, wind.ntm_sigma(mean, "B"), 67.0).mean()
+                     for a, b in bands])
+    assert got == pytest.approx(want, rel=0.25)
+
+
+@pytest.mark.skipif(importlib.util.find_spec("pyconturb") is None,
+                    reason="PyConTurb (extra 'turbulence') is not installed: no independent turbulence reference")
+def test_kaimal_series_agrees_with_pyconturb():
+    mean, dt = 12.0, 0.1
+    ours = wind.turbulence(mean, 3600.0, seed=3, hub_height=67.0, ti=0.15, dt=dt)
+    theirs = wind.turbulence(mean, 3600.0, seed=3, hub_height=67.0, ti=0.15, dt=dt, generator="pyconturb")
+    assert np.std(theirs.speed) == pytest.approx(0.15 * mean, rel=0.05)
+    assert band_psd(ours.speed, dt)[0] == pytest.approx(band_psd(theirs.speed, dt)[0], rel=0.35)
+
+
+def test_turbulence_is_seeded():
+    a, b = (wind.turbulence(10.0, 60.0, seed=1, hub_height=67.0) for _ in range(2))
+    c = wind.turbulence(10.0, 60.0, seed=2, hub_height=67.0)
+    assert np.array_equal(a.speed, b.speed) and not np.array_equal(a.speed, c.speed)
+
+
+def test_extreme_operating_gust():
+    w = wind.extreme_operating_gust(13.0, 5.0, 30.0, rotor_diameter=46.8, hub_height=67.0)
+    sigma = 0.16 * (0.75 * 13 + 5.6)
+    v_gust = min(1.35 * (0.8 * 1.4 * 50 - 13), 3.3 * sigma / (1 + 0.1 * 46.8 / (0.7 * 60)))
+    assert w(5.0 + 10.5 / 2) == pytest.approx(13 + 0.74 * v_gust, rel=1e-6)   # sin = -1, 1 - cos = 2
+    assert w(0.0) == w(29.0) == pytest.approx(13.0)
+    assert w.speed.min() < 13.0   # the dip before the gust
+
+
+def test_shear_factor():
+    assert wind.shear_factor(np.array([67.0, 67.0 * 2]), 67.0, 0.2) == pytest.approx([1.0, 2**0.2])
+
+
+@pytest.mark.parametrize("text, message", [
+    ("time_s,wind_m_s\n0,5\n1,nan\n", "not finite"),
+    ("time_s,wind_m_s\n0,5\n1,-2\n", "negative wind speed -2.0"),
+    ("time_s,wind_m_s\n0,5\n2,6\n1,7\n", "time does not increase at sample 2"),
+    ("t,v\n0,5\n", "expected the header 'time_s, wind_m_s'"),
+    ("time_s,wind_m_s\n0,five\n", "row 2: '0,five' is not two numbers"),
+    ("", "empty wind file"),
+])
+def test_bad_wind_files(tmp_path, text, message):
+    p = tmp_path / "w.csv"
+    p.write_text(text)
+    with pytest.raises(WindInputError, match=message):
+        wind.from_csv(p)
+
+
+def test_wind_file_roundtrip(tmp_path):
+    p = tmp_path / "w.csv"
+    p.write_text("# a comment\ntime_s,wind_m_s\n0,5\n10,7.5\n")
+    w = wind.from_csv(p)
+    assert w(5.0) == pytest.approx(6.25)
+    with pytest.raises(WindInputError, match="cannot read"):
+        wind.from_csv(tmp_path / "absent.csv")
