@@ -117,3 +117,34 @@ def test_hub_kinematics(turbine):
     assert y[hub.index("y", "b1_edge.v")] == pytest.approx(2.0)   # r_hub * Omega
     assert y[hub.index("y", "b2_edge.w")] == pytest.approx(2.0)
     assert y[hub.index("y", "psi2")] == pytest.approx(0.3 + 2 * np.pi / 3)
+
+
+def test_reduced_components(turbine, rng, power_balance_error):
+    from wecs_ocp.model.structure.reduced import modal_tower_component, rigid_rotor_component, rigid_rotor_inertia
+    tower = modal_tower_component(turbine, turbine.tower_top_mass, turbine.tower_top_inertia, 24)
+    assert tower.meta["frequency_hz"] == pytest.approx(tower_modes(turbine, 24).frequencies_hz[0], rel=1e-9)
+    rotor = rigid_rotor_component(turbine)
+    s = blade_structure(turbine.blade)
+    expected = turbine.hub.inertia + 3 * (np.sum(np.array([928, 560, 207]) * np.array([3.9, 11.7, 19.5]) ** 2)
+                                          + np.sum(s.edge.rotary))
+    assert rigid_rotor_inertia(turbine) == pytest.approx(expected)
+    for comp in (tower, rotor):
+        assert power_balance_error(comp, rng) < 1e-9
+
+
+def test_base_moment_sign(turbine):
+    """A steady top force P on the tower: the foundation holds it with a moment -P H."""
+    ts = tower_structure(turbine.tower, turbine.tower_top_mass, turbine.tower_top_inertia, 6)
+    comp = tower_component(ts)
+    u = np.zeros(comp.u.shape[0])
+    u[comp.index("u", "top_fa.force")] = 1e4
+    x = steady_state(comp, u)
+    y = comp.evaluate(x, u=u)["y"]
+    assert y[comp.index("y", "base_fa.moment")] == pytest.approx(-1e4 * turbine.tower.height, rel=1e-9)
+    assert y[comp.index("y", "base_fa.force")] == pytest.approx(-1e4, rel=1e-9)
+    from wecs_ocp.model.structure.reduced import modal_tower_component
+    modal = modal_tower_component(turbine, turbine.tower_top_mass, turbine.tower_top_inertia, 6)
+    xm = steady_state(modal, np.array([1e4]))
+    ym = modal.evaluate(xm, u=np.array([1e4]))["y"]
+    assert ym[modal.index("y", "base_fa.moment")] == pytest.approx(-1e4 * turbine.tower.height, rel=1e-9)
+    assert ym[modal.index("y", "top_fa.deflection")] == pytest.approx(y[comp.index("y", "top_fa.deflection")], rel=0.05)

@@ -1,0 +1,118 @@
+"""Reduced structural components for the ``control`` preset: a rigid rotor and a modal tower.
+
+- :func:`rigid_rotor_component`: hub and blades as one rigid inertia on the low-speed shaft
+  (J_hub plus each blade's sum of m_i r_i^2 and its edgewise rotary inertia, the rigid limit of
+  the flexible blades), its mass lumped into the tower top; the aerodynamic section loads act
+  on it through the same section ports as on the flexible blade.
+- :func:`modal_tower_component`: the tower's first fore-aft bending mode of the full lumped
+  beam (mode shape normalised to unit top deflection), the state being the top deflection.
+"""
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from ...parameters import Turbine
+from ..component import Component, Port, Signal, make_component
+from .beam import classical_matrices, modes_from_matrices
+from .blade import blade_structure
+from .tower import tower_structure
+
+
+def rigid_rotor_inertia(turbine: Turbine, sections: int | None = None) -> float:
+    """J_hub + B * (sum m_i r_i^2 + sum of edgewise rotary inertias) (kg m^2)."""
+    s = blade_structure(turbine.blade, sections)
+    per_blade = float(np.sum(s.edge.mass * s.edge.radius**2) + np.sum(s.edge.rotary))
+    return turbine.hub.inertia + turbine.turbine.n_blades * per_blade
+
+
+def rigid_rotor_component(turbine: Turbine, name: str = "rotor", sections: int | None = None) -> Component:
+    """The rigid rotor.
+
+    States: ``omega`` (rad/s), ``psi`` (rad, azimuth of blade 1).
+
+    Ports
+    -----
+    lss : effort in ``lss.torque`` (N m on the rotor from the shaft), flow out ``lss.omega``.
+    tower_fa_force : flow in ``tower_fa.v`` (tower-top fore-aft velocity), effort out
+        ``tower_fa.force`` (N, on the rotor from the tower top: minus the thrust).
+    b{b}_tors : flow in ``b{b}_tors.w`` (pitch rate), effort out ``b{b}_tors.moment`` (on the
+        blade from the servo: minus the sum of the section pitching moments; the blades' pitch
+        inertia belongs to the servo in this preset).
+    b{b}_s{i}_axial, b{b}_s{i}_tangential, b{b}_s{i}_pitch : effort in (section loads), flow out
+        (``b{b}.s{i}.v_axial`` = tower-top velocity, ``b{b}.s{i}.v_tangential`` = Omega r_i,
+        ``b{b}.s{i}.w_pitch`` = pitch rate).
+    Outputs also ``psi{b}`` and ``omega``, and zero ``b{b}.s{i}.torsion`` for the aerodynamics.
+    """
+    s = blade_structure(turbine.blade, sections)
+    B, n = turbine.turbine.n_blades, s.n
+    J = rigid_rotor_inertia(turbine, sections)
+    r = s.edge.radius
+    sx = ca.SX.sym
+    omega, psi, T, v_top = sx("omega"), sx("psi"), sx("T"), sx("v_top")
+    fa, ft, mp, wp = sx("fa", B * n), sx("ft", B * n), sx("mp", B * n), sx("wp", B)
+    torque = sum(ft[b * n + i] * r[i] for b in range(B) for i in range(n))
+    omega_dot = (torque + T - turbine.hub.damping * omega) / J
+    inputs = [Signal("lss.torque", "N*m"), Signal("tower_fa.v", "m/s")]
+    inputs += [Signal(f"b{b}_tors.w", "rad/s") for b in range(1, B + 1)]
+    outputs = [Signal("lss.omega", "rad/s"), Signal("tower_fa.force", "N")]
+    outputs += [Signal(f"b{b}_tors.moment", "N*m") for b in range(1, B + 1)]
+    # rigid, massless in pitch: the root balances the section pitching moments
+    y = [omega, -ca.sum1(fa)] + [-ca.sum1(mp[b * n:(b + 1) * n]) for b in range(B)]
+    ports = [Port("lss", "lss.torque", "lss.omega", "effort"), Port("tower_fa_force", "tower_fa.force", "tower_fa.v", "flow")]
+    ports += [Port(f"b{b}_tors", f"b{b}_tors.moment", f"b{b}_tors.w", "flow") for b in range(1, B + 1)]
+    for b in range(1, B + 1):
+        for i in range(1, n + 1):
+            k = (b - 1) * n + i - 1
+            for key, unit in (("f_axial", "N"), ("f_tangential", "N"), ("m_pitch", "N*m")):
+                inputs.append(Signal(f"b{b}.s{i}.{key}", unit))
+            outputs += [Signal(f"b{b}.s{i}.v_axial", "m/s"), Signal(f"b{b}.s{i}.v_tangential", "m/s"),
+                        Signal(f"b{b}.s{i}.w_pitch", "rad/s"), Signal(f"b{b}.s{i}.torsion", "rad")]
+            y += [v_top, omega * r[i - 1], wp[b - 1], ca.SX(0.0)]
+            ports += [Port(f"b{b}_s{i}_axial", f"b{b}.s{i}.f_axial", f"b{b}.s{i}.v_axial", "effort"),
+                      Port(f"b{b}_s{i}_tangential", f"b{b}.s{i}.f_tangential", f"b{b}.s{i}.v_tangential", "effort"),
+                      Port(f"b{b}_s{i}_pitch", f"b{b}.s{i}.m_pitch", f"b{b}.s{i}.w_pitch", "effort")]
+    loads = ca.vertcat(*[ca.vertcat(fa[k], ft[k], mp[k]) for k in range(B * n)])
+    azimuth = psi + 2 * np.pi * np.arange(B) / B
+    outputs += [Signal(f"psi{b}", "rad") for b in range(1, B + 1)] + [Signal("omega", "rad/s")]
+    y += [azimuth, omega]
+    return make_component(
+        name, states=[Signal("omega", "rad/s", "rotor speed"), Signal("psi", "rad", "azimuth of blade 1")],
+        x=ca.vertcat(omega, psi), ode=ca.vertcat(omega_dot, omega), inputs=inputs, u=ca.vertcat(T, v_top, wp, loads),
+        outputs=outputs, y=ca.vertcat(*y), ports=ports, energy=0.5 * J * omega**2,
+        dissipation=turbine.hub.damping * omega**2, meta={"inertia": J, "sections": n},
+    )
+
+
+def modal_tower_component(turbine: Turbine, top_mass: float, top_inertia: float, sections: int | None = None,
+                          name: str = "tower") -> Component:
+    """First fore-aft mode of the lumped tower (clamped base, top body), one degree of freedom.
+
+    States: ``fa.x_top`` (m) top deflection, ``fa.v_top`` (m/s). Port ``top_fa_force``: effort in
+    ``top_fa.force`` (N, on the tower top), flow out ``top_fa.v``. The modal mass, stiffness and
+    damping are those of the full beam's first mode with its shape scaled to unit top deflection.
+    Outputs ``top_fa.deflection``, ``top_fa.acceleration`` and ``base_fa.moment`` (N m, ON the
+    tower from the foundation, by force summation: the top force and the inertia forces of the
+    modal motion, exact in statics).
+    """
+    st = tower_structure(turbine.tower, top_mass, top_inertia, sections)
+    M, K, D = classical_matrices(st.mesh)
+    _, _, shapes = modes_from_matrices(M, K, D)
+    phi = shapes[:, 0] / shapes[-2, 0]
+    m_star, k_star, d_star = phi @ M @ phi, phi @ K @ phi, phi @ D @ phi
+    x, v, F = ca.SX.sym("x"), ca.SX.sym("v"), ca.SX.sym("F")
+    acc = (F - k_star * x - d_star * v) / m_star
+    # force summation about the base: top force at height H, inertia of every node in the mode
+    inertia_moment = float(np.sum(st.mesh.mass * phi[0::2] * st.mesh.x) + np.sum(st.mesh.rotary * phi[1::2]))
+    base_moment = -(F * st.mesh.x[-1] - inertia_moment * acc)
+    return make_component(
+        name, states=[Signal("fa.x_top", "m", "tower-top fore-aft deflection"), Signal("fa.v_top", "m/s")],
+        x=ca.vertcat(x, v), ode=ca.vertcat(v, acc), inputs=[Signal("top_fa.force", "N")], u=F,
+        outputs=[Signal("top_fa.v", "m/s"), Signal("top_fa.deflection", "m"), Signal("top_fa.acceleration", "m/s^2"),
+                 Signal("base_fa.moment", "N*m")],
+        y=ca.vertcat(v, x, acc, base_moment),
+        ports=[Port("top_fa_force", "top_fa.force", "top_fa.v", "effort")],
+        energy=0.5 * m_star * v**2 + 0.5 * k_star * x**2, dissipation=d_star * v**2,
+        meta={"modal_mass": float(m_star), "modal_stiffness": float(k_star),
+              "frequency_hz": float(np.sqrt(k_star / m_star) / (2 * np.pi))},
+    )
