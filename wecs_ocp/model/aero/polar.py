@@ -65,8 +65,9 @@ class Polar:
         if n < 8 or np.any(np.diff(a) <= 0):
             raise ParameterError(f"polar {self.source}: alpha must be strictly increasing with at least 8 points")
         if abs(a[0] + math.pi) > 1e-9 or abs(a[-1] - math.pi) > 1e-9:
-            raise ParameterError(f"polar {self.source}: alpha covers {math.degrees(a[0]):.3f}..{math.degrees(a[-1]):.3f}"
-                                 " deg; expected exactly -180..180 deg (extend it with viterna_extend)")
+            raise ParameterError(f"polar {self.source}: alpha covers {math.degrees(a[0]):.3f}.."
+                                 f"{math.degrees(a[-1]):.3f} deg; expected exactly -180..180 deg "
+                                 "(extend it with viterna_extend)")
         for name in ("cl", "cd", "cm"):
             v = getattr(self, name)
             if abs(v[0] - v[-1]) > 1e-9:
@@ -176,9 +177,11 @@ def viterna_extend(alpha_deg: np.ndarray, cl: np.ndarray, cd: np.ndarray, cm: np
 
     def viterna(x: np.ndarray, adj: float) -> tuple[np.ndarray, np.ndarray]:
         x = np.maximum(x, 1e-4)
-        return adj * (cdmax / 2 * np.sin(2 * x) + A * np.cos(x) ** 2 / np.sin(x)), cdmax * np.sin(x) ** 2 + B * np.cos(x)
+        lift = adj * (cdmax / 2 * np.sin(2 * x) + A * np.cos(x) ** 2 / np.sin(x))
+        return lift, cdmax * np.sin(x) ** 2 + B * np.cos(x)
 
-    x = np.radians(default_extension_grid(a[0], a[-1]) if extra_deg is None else np.asarray(extra_deg, dtype=float))
+    x_deg = default_extension_grid(a[0], a[-1]) if extra_deg is None else np.asarray(extra_deg, dtype=float)
+    x = np.radians(x_deg)
     if np.any((x >= a_lo) & (x <= a_hi)):
         raise ParameterError("viterna_extend: extension angles must lie outside the data range")
     ecl, ecd = np.empty_like(x), np.empty_like(x)
@@ -202,8 +205,8 @@ def viterna_extend(alpha_deg: np.ndarray, cl: np.ndarray, cd: np.ndarray, cm: np
     for mask, vcl, vcd in segments:
         ecl[mask], ecd[mask] = np.broadcast_to(vcl, x.shape)[mask], np.broadcast_to(vcd, x.shape)[mask]
     ecd = np.maximum(ecd, _CD_MIN)
-    ecm = _airfoilprep_cm(np.degrees(x), ecl, ecd, a, cl, cm, cm_hi, a_hi, cl_hi, cd_hi)
-    alpha_all = np.concatenate([np.degrees(x), a])
+    ecm = _airfoilprep_cm(x_deg, ecl, ecd, a, cl, cm, cm_hi, a_hi, cl_hi, cd_hi)
+    alpha_all = np.concatenate([x_deg, a])
     order = np.argsort(alpha_all)
     merge = [np.concatenate([e, d])[order] for e, d in ((ecl, cl), (ecd, cd), (ecm, cm))]
     return alpha_all[order], merge[0], merge[1], merge[2]

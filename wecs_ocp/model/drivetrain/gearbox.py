@@ -215,7 +215,9 @@ def drivetrain(turbine: Turbine, *, flexible: bool = True, name: str = "drivetra
         Outputs: ``torque_rotor``, ``torque_generator`` (N m, port efforts, see module
         docstring), ``lss_torque``, ``hss_torque`` (N m, shaft torques, positive when power flows
         from rotor to generator), ``gearbox_vibration`` (m, ring-housing joint; 0 if rigid).
-        ``meta``: ``springs`` (name -> (K, D, unit)), ``bodies`` (name -> inertia), ``ratio``.
+        ``meta``: ``springs`` (name -> (K, D, unit)), ``deflections`` (Function x -> the deflection
+        of every spring, in the order of ``springs``), ``bodies`` (name -> inertia), ``ratio``,
+        ``flexible``.
     """
     bodies, inertia, springs = (_flexible_network if flexible else _rigid_network)(turbine)
     nb = len(bodies)
@@ -271,6 +273,7 @@ def drivetrain(turbine: Turbine, *, flexible: bool = True, name: str = "drivetra
                Port("generator", "torque_generator", "omega_generator", "flow", "high-speed shaft, generator end")],
         energy=energy, dissipation=dissipation,
         meta={"springs": {s.name: (s.K, s.D, s.unit) for s in springs},
+              "deflections": ca.Function(f"{name}_deflections", [x], [d_all], ["x"], ["d"]),
               "bodies": dict(zip(bodies, inertia.tolist(), strict=True)),
               "ratio": teeth_ratio(turbine.gearbox), "flexible": flexible},
     )
