@@ -1,0 +1,149 @@
+"""The NACA 4415 polar: provenance, closeness to the OSU/NREL measurement, smoothness, file readers."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from wecs_ocp.errors import ParameterError
+from wecs_ocp.model.aero.polar import Polar, cd_max_from_aspect_ratio, load_polar, viterna_extend, write_polar_csv
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+
+
+def measured() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    rows = [ln.split(",") for ln in (DATA / "naca4415_osu_re1e6.csv").read_text().splitlines()
+            if ln and not ln.startswith("#")][1:]
+    a = np.array([float(r[0]) for r in rows])
+    cl = np.array([float(r[1]) for r in rows])
+    cm = np.array([float(r[2]) if r[2].strip() else np.nan for r in rows])
+    return a, cl, cm
+
+
+@pytest.fixture(scope="module")
+def polar() -> Polar:
+    return load_polar()
+
+
+def test_shipped_polar_covers_the_circle_and_names_its_source(polar: Polar) -> None:
+    assert polar.alpha_deg[0] == -180.0 and polar.alpha_deg[-1] == 180.0
+    assert "OSU/NREL" in polar.source and "NeuralFoil" in polar.source and "Viterna" in polar.source
+    assert np.all(polar.cd > 0)
+
+
+def test_shipped_lift_is_the_measurement_plus_a_bounded_reynolds_increment(polar: Polar) -> None:
+    # The table is at Re = 5.8e6, the measurement at 1e6: lift may only grow, by at most 0.09 in the
+    # attached range and 0.17 at the stall point (NeuralFoil's increment, documented in docs/aero.md).
+    a, cl, cm = measured()
+    got = polar.evaluate(np.radians(a))[0]
+    d = got - cl
+    assert np.all(np.abs(d[a < 0.5]) < 0.015)
+    assert np.all(d[a < 12] < 0.09) and np.all(d > -0.01)
+    assert 0.10 < d[-1] < 0.17
+    ok = np.isfinite(cm)
+    assert np.max(np.abs(polar.evaluate(np.radians(a[ok]))[2] - cm[ok])) < 0.02
+    # stall stays where the tunnel put it: maximum lift within 1 deg of 14.3 deg
+    x = np.radians(np.linspace(0, 30, 3001))
+    assert abs(math.degrees(x[np.argmax(polar.evaluate(x)[0])]) - 14.3) < 1.0
+
+
+def test_interpolant_is_periodic_and_c1_everywhere(polar: Polar) -> None:
+    f = polar.function
+    x = ca.MX.sym("x")
+    d = ca.Function("d", [x], [ca.jacobian(ca.vertcat(*f(x)), x)])
+    for edge in (-math.pi, math.pi):
+        left = np.array(f(edge - 1e-9)).ravel(), np.array(d(edge - 1e-9)).ravel()
+        right = np.array(f(edge + 1e-9)).ravel(), np.array(d(edge + 1e-9)).ravel()
+        np.testing.assert_allclose(left[0], right[0], atol=1e-7)
+        np.testing.assert_allclose(left[1], right[1], atol=1e-6)
+    # first derivative continuous at every knot of the table (cubic B-spline: C2)
+    k = polar.alpha[1:-1]
+    dl = np.array([np.array(d(v - 1e-8)).ravel() for v in k[::7]])
+    dr = np.array([np.array(d(v + 1e-8)).ravel() for v in k[::7]])
+    assert np.max(np.abs(dl - dr)) < 1e-4
+    # CasADi and the numpy evaluation are the same spline, and both interpolate the table
+    a = np.linspace(-7, 7, 101)
+    np.testing.assert_allclose(np.array([np.array(f(v)).ravel() for v in a]).T, polar.evaluate(a), atol=1e-12)
+    np.testing.assert_allclose(polar.evaluate(polar.alpha)[0], polar.cl, atol=1e-12)
+
+
+def test_viterna_extension_matches_airfoilprep_closed_forms() -> None:
+    a = np.arange(-10.0, 15.01, 1.0)
+    cl, cd, cm = 0.4 + 0.1 * a, 0.01 + 1e-4 * a**2, -0.1 + 0.001 * a
+    cdmax = cd_max_from_aspect_ratio(20.0)
+    assert cdmax == pytest.approx(1.11 + 0.018 * 20)
+    ea, ecl, ecd, ecm = viterna_extend(a, cl, cd, cm, cdmax, extra_deg=np.array([-180, -90, 60, 90, 165, 180.0]))
+    got = dict(zip(ea, zip(ecl, ecd, strict=True), strict=True))
+    ah = math.radians(15.0)
+    A = (cl[-1] - cdmax * math.sin(ah) * math.cos(ah)) * math.sin(ah) / math.cos(ah) ** 2
+    B = (cd[-1] - cdmax * math.sin(ah) ** 2) / math.cos(ah)
+    x = math.radians(60.0)
+    assert got[60.0][0] == pytest.approx(cdmax / 2 * math.sin(2 * x) + A * math.cos(x) ** 2 / math.sin(x))
+    assert got[60.0][1] == pytest.approx(cdmax * math.sin(x) ** 2 + B * math.cos(x))
+    assert got[90.0][1] == pytest.approx(cdmax) and got[-90.0][1] == pytest.approx(cdmax)
+    assert got[165.0][0] == pytest.approx(-15.0 / 15.0 * cl[-1] * 0.7)  # linear lift near 180 deg
+    assert got[180.0] == pytest.approx(got[-180.0])
+    with pytest.raises(ParameterError, match="within -90..90"):
+        viterna_extend(np.array([0.0, 100.0]), np.zeros(2), np.zeros(2), np.zeros(2), 1.3)
+
+
+def test_user_csv_round_trip_and_extension(tmp_path: Path, polar: Polar) -> None:
+    p = tmp_path / "mine.csv"
+    write_polar_csv(polar, p, ["source: a copy"])
+    back = load_polar(p)
+    np.testing.assert_allclose(back.cl, polar.cl, atol=1e-6)
+    assert "a copy" in back.source
+    part = tmp_path / "part.csv"
+    part.write_text("alpha_deg,cl,cd,cm\n" + "\n".join(f"{a},{0.1 * a:.3f},0.01,-0.05" for a in range(-8, 13)) + "\n")
+    with pytest.raises(ParameterError, match="cd_max"):
+        load_polar(part)
+    ext = load_polar(part, cd_max=1.3)
+    assert ext.alpha_deg[0] == -180 and "Viterna" in ext.source
+
+
+def test_aerodyn_file(tmp_path: Path) -> None:
+    rows = "\n".join(f"  {a:7.2f}  {0.1 * a:.4f}  0.0100  -0.0500" for a in range(-180, 181, 10))
+    text = f"""! ------------ AirfoilInfo v1.01.x Input File ----------------------------------
+! test airfoil
+"DEFAULT"     InterpOrd         ! Interpolation order
+          1   NumTabs           ! Number of airfoil tables in this file
+! ------------------------------------------------------------------------------
+      1.0   Re                ! Reynolds number in millions
+         37   NumAlf            ! Number of data lines in the following table
+!    Alpha      Cl      Cd        Cm
+!    (deg)      (-)     (-)       (-)
+{rows}
+"""
+    text = text.replace("  180.00  18.0000", "  180.00  -18.0000")  # periodic lift
+    rows_fixed = text.replace("  -180.00  -18.0000", "  -180.00  -18.0000")
+    p = tmp_path / "af.dat"
+    p.write_text(rows_fixed)
+    got = load_polar(p)
+    assert got.alpha.size == 37 and "AeroDyn" in got.source
+    p.write_text(rows_fixed.replace("37   NumAlf", "38   NumAlf"))
+    with pytest.raises(ParameterError, match="NumAlf = 38"):
+        load_polar(p)
+
+
+@pytest.mark.parametrize(("body", "match"), [
+    ("alpha_deg,cl,cd\n0,0.1,0.01\n1,0.2,0.01\n", r"lacks column\(s\) \['cm'\]"),
+    ("alpha_deg,cl,cd,cm\n0,0.1,0.01,0\n1,nan,0.01,0\n", r"line 3, column 2 \(cl\).*not finite"),
+    ("alpha_deg,cl,cd,cm\n0,0.1,0.01,0\n2,0.2,0.01,0\n1,0.1,0.01,0\n", r"line 4, column alpha_deg"),
+    ("alpha_deg,cl,cd,cm\n0,0.1,0.01,0\n1,x,0.01,0\n", r"line 3, column 2 \(cl\): 'x' is not a number"),
+    ("alpha_deg,cl,cd,cm\n-100,0.1,0.01,0\n100,0.1,0.01,0\n", r"expected the full circle"),
+])
+def test_bad_polar_files_name_file_and_line(tmp_path: Path, body: str, match: str) -> None:
+    p = tmp_path / "bad.csv"
+    p.write_text(body)
+    with pytest.raises(ParameterError, match=match) as err:
+        load_polar(p, cd_max=1.3)
+    assert "bad.csv" in str(err.value)
+
+
+def test_polar_rejects_non_periodic_table() -> None:
+    a = np.linspace(-math.pi, math.pi, 20)
+    with pytest.raises(ParameterError, match="periodic"):
+        Polar(a, np.linspace(0, 1, 20), np.full(20, 0.1), np.zeros(20), "test")

@@ -1,0 +1,170 @@
+"""``wecs-ocp polar`` and ``wecs-ocp cp-curve``: the airfoil table and the rotor's Cp-lambda curves."""
+from __future__ import annotations
+
+import argparse
+import math
+from typing import Any
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..model.aero.bem import BemOptions
+from ..model.aero.polar import Polar, cd_max_from_aspect_ratio, load_polar
+from ..model.aero.rotor import BETZ, ideal_rotor_cp, rotor_performance
+from ..parameters import Turbine
+from .common import add_json, add_plot, add_turbine, emit_json, parse_range, plot_path, turbine_from
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("polar", help="the airfoil polar the BEM uses (cl, cd, cm over -180..180 deg)",
+                       description="Print or plot the airfoil table of the BEM: the shipped NACA 4415 or --polar FILE "
+                                   "(CSV alpha_deg, cl, cd, cm or AeroDyn), extended by Viterna-Corrigan if needed.")
+    _add_polar(p)
+    add_turbine(p)
+    add_json(p)
+    add_plot(p, "the polar (cl, cd, cm vs alpha)")
+    p.set_defaults(handler=run_polar)
+
+    c = sub.add_parser("cp-curve", help="power and thrust coefficients vs tip-speed ratio (BEM)",
+                       description="Cp and Ct of the rotor vs tip-speed ratio at one or more collective pitch angles. "
+                                   "Ranges are A:B:STEP; give negative values as --pitch=-2:6:2.")
+    c.add_argument("--pitch", default="0", help="collective pitch, deg, A or A:B:STEP (default 0)")
+    c.add_argument("--tsr", default="2:14:0.5", help="tip-speed ratios, A:B:STEP (default 2:14:0.5)")
+    c.add_argument("--wind", type=float, default=8.0, help="wind speed, m/s (Cp does not depend on it; default 8)")
+    c.add_argument("--high-induction", choices=("buhl", "glauert", "none"), default="buhl",
+                   help="high-induction correction (default buhl)")
+    c.add_argument("--no-tip-loss", action="store_true", help="switch Prandtl's tip loss off")
+    c.add_argument("--no-hub-loss", action="store_true",
+                   help="switch Prandtl's hub loss off (it has no effect at hub radius 0)")
+    c.add_argument("--method", choices=("ning", "fixed-point"), default="ning",
+                   help="Ning's rootfinder (default) or the paper's fixed-point iteration, eqs. 30-36")
+    _add_polar(c)
+    add_turbine(c)
+    add_json(c)
+    add_plot(c, "the Cp-lambda curves")
+    c.set_defaults(handler=run_cp_curve)
+
+
+def _add_polar(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--polar", metavar="FILE", default=None,
+                   help="airfoil polar (CSV alpha_deg, cl, cd, cm, or AeroDyn); default the shipped NACA 4415")
+
+
+def polar_from(args: argparse.Namespace, turbine: Turbine) -> Polar:
+    """The polar named by --polar (extended with cd_max from the turbine's aspect ratio), or the shipped one."""
+    if args.polar is None:
+        return load_polar()
+    b = turbine.blade
+    c75 = float(np.interp(0.75 * b.tip_radius, b.section_radius, b.chord))
+    return load_polar(args.polar, cd_max=cd_max_from_aspect_ratio(b.tip_radius / c75))
+
+
+def run_polar(args: argparse.Namespace) -> int:
+    plot = plot_path(args.plot) if args.plot else None
+    polar = polar_from(args, turbine_from(args))
+    if plot:
+        _plot_polar(polar, plot)
+    if args.json:
+        emit_json({"alpha_deg": polar.alpha_deg, "cl": polar.cl, "cd": polar.cd, "cm": polar.cm,
+                   "source": polar.source})
+        return 0
+    i = int(np.argmax(np.where(np.abs(polar.alpha_deg) < 30, polar.cl, -np.inf)))
+    print(f"polar: {polar.source}")
+    print(f"  {polar.alpha.size} points, -180..180 deg; cl_max {polar.cl[i]:.3f} at {polar.alpha_deg[i]:.1f} deg; "
+          f"cd_max {polar.cd.max():.3f}")
+    if plot:
+        print(f"  plot written to {plot}")
+    return 0
+
+
+def run_cp_curve(args: argparse.Namespace) -> int:
+    plot = plot_path(args.plot) if args.plot else None
+    pitch_deg = parse_range(args.pitch, "--pitch")
+    tsr = parse_range(args.tsr, "--tsr", minimum=0.0)
+    if not (math.isfinite(args.wind) and args.wind > 0):
+        raise ParameterError(f"--wind: expected a wind speed > 0 m/s, got {args.wind}")
+    t = turbine_from(args)
+    polar = polar_from(args, t)
+    opt = BemOptions(tip_loss=not args.no_tip_loss, hub_loss=not args.no_hub_loss, high_induction=args.high_induction)
+    method = "fixed_point" if args.method == "fixed-point" else "ning"
+    L, P = np.meshgrid(tsr, np.radians(pitch_deg))
+    rp = rotor_performance(t, L.ravel(), P.ravel(), args.wind, options=opt, polar=polar, method=method)
+    cp, ct = rp.cp.reshape(L.shape), rp.ct.reshape(L.shape)
+    one = pitch_deg.size == 1
+    best = np.unravel_index(int(np.argmax(cp)), cp.shape)
+    out: dict[str, Any] = {
+        "pitch_deg": float(pitch_deg[0]) if one else pitch_deg,
+        "wind_m_s": args.wind, "tsr": tsr,
+        "cp": cp[0] if one else cp, "ct": ct[0] if one else ct,
+        "tip_loss": rp.tip_loss, "hub_loss": rp.hub_loss, "high_induction": rp.high_induction,
+        "method": method, "cp_max": float(cp[best]), "tsr_at_cp_max": float(tsr[best[1]]),
+        "pitch_deg_at_cp_max": float(pitch_deg[best[0]]), "polar_source": polar.source,
+    }
+    if plot:
+        _plot_cp(tsr, pitch_deg, cp, out, plot)
+    if args.json:
+        emit_json(out)
+        return 0
+    print(f"Cp-lambda at wind {args.wind:g} m/s (tip loss {rp.tip_loss}, hub loss {rp.hub_loss}, "
+          f"high induction {rp.high_induction}, {method})")
+    print("  pitch_deg " + " ".join(f"{p:7.2f}" for p in pitch_deg))
+    for j, lam in enumerate(tsr):
+        print(f"  tsr {lam:5.2f} " + " ".join(f"{cp[i, j]:7.4f}" for i in range(pitch_deg.size)))
+    print(f"  Cp max {out['cp_max']:.4f} at tsr {out['tsr_at_cp_max']:g}, pitch {out['pitch_deg_at_cp_max']:g} deg "
+          "(paper: 0.42 at about 7)")
+    if plot:
+        print(f"  plot written to {plot}")
+    return 0
+
+
+def _pyplot() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _plot_polar(polar: Polar, path: Any) -> None:
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    a = np.linspace(-math.pi, math.pi, 1441)
+    cl, cd, cm = polar.evaluate(a)
+    for ax, lim in zip(axes, (180, 30), strict=True):
+        ax.plot(np.degrees(a), cl, label="cl")
+        ax.plot(np.degrees(a), cd, label="cd")
+        ax.plot(np.degrees(a), cm, label="cm")
+        ax.plot(polar.alpha_deg, polar.cl, ".", ms=3, color="C0", alpha=0.6)
+        ax.set_xlim(-lim, lim)
+        ax.set_xlabel("angle of attack (deg)")
+        ax.grid(True, alpha=0.3)
+    axes[1].set_ylim(-1.5, 2.0)
+    axes[0].legend()
+    axes[0].set_title("full circle")
+    axes[1].set_title("attached flow and stall")
+    fig.suptitle(polar.source[:110] + ("..." if len(polar.source) > 110 else ""), fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def _plot_cp(tsr: np.ndarray, pitch_deg: np.ndarray, cp: np.ndarray, out: dict[str, Any], path: Any) -> None:
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for i, p in enumerate(pitch_deg):
+        ax.plot(tsr, cp[i], label=f"pitch {p:g} deg")
+    lam = np.linspace(max(0.5, float(tsr.min())), float(tsr.max()), 60)
+    lam = lam[lam > 0]
+    ax.plot(lam, [ideal_rotor_cp(x) for x in lam], "k--", lw=1, label="ideal rotor with wake rotation")
+    ax.axhline(BETZ, color="k", lw=0.8, ls=":", label="Betz 16/27")
+    ax.plot([7], [0.42], "rx", ms=9, label="paper: Cp max 0.42 at 7")
+    ax.set_xlabel("tip-speed ratio (-)")
+    ax.set_ylabel("power coefficient Cp (-)")
+    ax.set_ylim(bottom=min(0.0, float(np.nanmin(cp))), top=0.65)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"BEM, tip loss {out['tip_loss']}, hub loss {out['hub_loss']}, {out['high_induction']}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
