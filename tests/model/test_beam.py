@@ -8,8 +8,14 @@ from scipy.integrate import quad
 from scipy.optimize import brentq
 
 from wecs_ocp.errors import ParameterError
-from wecs_ocp.model.structure.beam import (beam_mesh, classical_matrices, modes_from_matrices, refine,
-                                           rod_classical_matrices, rod_mesh)
+from wecs_ocp.model.structure.beam import (
+    beam_mesh,
+    classical_matrices,
+    modes_from_matrices,
+    refine,
+    rod_classical_matrices,
+    rod_mesh,
+)
 
 REF = tomllib.loads((Path(__file__).parents[1] / "data" / "structural_references.toml").read_text())
 SLENDER = 1e-5   # rotary inertia per unit mass over L^2: radius of gyration L/316 (Euler-Bernoulli limit

@@ -23,8 +23,7 @@ import numpy as np
 from ...parameters import BladeParams
 from ..component import Component, Port, Signal, make_component
 from ..modes import ModalResult, ordinal
-from .beam import (BeamMesh, RodMesh, beam_mesh, classical_matrices, modes_from_matrices, refine,
-                   rod_classical_matrices, rod_mesh)
+from .beam import BeamMesh, RodMesh, beam_mesh, classical_matrices, modes_from_matrices, refine, rod_classical_matrices, rod_mesh
 from .planar import beam_expressions, interleave, rod_expressions
 
 _TOTALS = ("mass", "torsional_inertia")

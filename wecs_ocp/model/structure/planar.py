@@ -11,8 +11,15 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .beam import (BeamMesh, RodMesh, deformation_map, deformation_stiffness, geometric_matrix,
-                   relative_displacement_map, softening_matrix)
+from .beam import (
+    BeamMesh,
+    RodMesh,
+    deformation_map,
+    deformation_stiffness,
+    geometric_matrix,
+    relative_displacement_map,
+    softening_matrix,
+)
 
 
 @dataclass(frozen=True)
@@ -76,7 +83,6 @@ def beam_expressions(mesh: BeamMesh, V: ca.SX, d: ca.SX, root_flow: ca.SX, loads
 def rod_expressions(mesh: RodMesh, W: ca.SX, phi: ca.SX, root_rate: ca.SX, moments: ca.SX) -> PlanarExpressions:
     """Equations of a lumped torsion rod: W (n,) node rates (rad/s), phi (n,) element twists
     (rad), root_rate (rad/s), moments (n,) external torques at the nodes (N m)."""
-    n = mesh.n
     k = mesh.GJ / mesh.L
     full = ca.vertcat(root_rate, W)
     phi_dot = full[1:] - full[:-1]

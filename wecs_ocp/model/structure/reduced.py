@@ -63,7 +63,6 @@ def rigid_rotor_component(turbine: Turbine, name: str = "rotor", sections: int |
     ports += [Port(f"b{b}_tors", f"b{b}_tors.moment", f"b{b}_tors.w", "flow") for b in range(1, B + 1)]
     for b in range(1, B + 1):
         for i in range(1, n + 1):
-            k = (b - 1) * n + i - 1
             for key, unit in (("f_axial", "N"), ("f_tangential", "N"), ("m_pitch", "N*m")):
                 inputs.append(Signal(f"b{b}.s{i}.{key}", unit))
             outputs += [Signal(f"b{b}.s{i}.v_axial", "m/s"), Signal(f"b{b}.s{i}.v_tangential", "m/s"),
