@@ -31,7 +31,7 @@ class SimulationOptions:
     rtol: float = 1e-6
     atol: float = 1e-6
     max_step: float = 0.0
-    chunks: int = 20
+    chunks: int = 10
 
 
 def _input_function(dae: Dae, inputs: Mapping[str, InputSpec]) -> ca.Function:
@@ -92,9 +92,7 @@ def simulate(dae: Dae, t_end: float, x0: np.ndarray, inputs: Mapping[str, InputS
     x, z = ca.MX.sym("x", dae.n_x), ca.MX.sym("z", dae.n_z)
     t_abs = t_start + tau
     u = u_of_t(t_abs)
-    ode, alg = dae.function(t_abs, x, z, u, ca.MX(0, 1))
-    _h, diss, ext, _dhdt, mod = dae.energy_function(t_abs, x, z, u, ca.MX(0, 1))
-    quad = ca.vertcat(ext, diss, mod)
+    ode, alg, quad = dae.simulation_function(t_abs, x, z, u, ca.MX(0, 1))
     spec = {"x": x, "z": z, "p": t_start, "t": tau, "ode": ode, "alg": alg, "quad": quad}
     iopts: dict[str, object] = {"abstol": opts.atol, "reltol": opts.rtol, "calc_ic": True}
     if opts.max_step > 0:

@@ -113,7 +113,7 @@ def _step(turbine, frame: str, t: np.ndarray) -> dict[str, np.ndarray]:
     u1 = u0.copy()
     u1[dq.input_index("generator.torque_shaft")] = 2400.0
     bench = dq if frame == "dq" else generator_on_grid(turbine, "abc")
-    x = x0 if frame == "dq" else dq_to_abc(dq, bench, x0, turbine, phase=0.3, theta_m=1.1)
+    x = x0 if frame == "dq" else dq_to_abc(dq.state_names, bench.state_names, x0, turbine, phase=0.3, theta_m=1.1)
     return simulate(bench, x, t, u1, outputs=["generator.torque_e", "generator.power_e", "generator.speed",
                                               "generator.stator_current_rms"], rtol=1e-9, atol=1e-9)
 

@@ -65,14 +65,17 @@ class Dae:
     """The assembled model: names, units and the CasADi Functions of the DAE.
 
     ``function``: (t, x, z, u, p) -> (ode, alg); ``output_function``: (t, x, z, u, p) -> y,
-    where y holds every component output and every resolved component input, named
-    ``component.signal``; ``energy_function``: (t, x, z, u, p) -> (energy H (J), dissipation
+    where y holds every component output, every resolved component input and every block
+    output, named ``component.signal``; ``energy_function``: (t, x, z, u, p) -> (energy H (J), dissipation
     (W), external power (W), dH/dt (W), modulation power (W)) of the whole model: the external
-    power is the power through the ports fed by links (aerodynamics, electrical sources), dH/dt
+    power is the power through the ports fed by links (aerodynamics) plus that of the sources
+    inside components (``meta["source_power"]``: the stiff grid, the pitch drives), dH/dt
     the exact time derivative of H along the solution, and the modulation power that of the
     modulating inputs (the centrifugal-stiffening exchange with the rotor speed, which the
     linear-in-deflection blade leaves out of the hub's equation). Exactly:
-    dH/dt = external power + modulation power - dissipation.
+    dH/dt = external power + modulation power - dissipation. ``power_function`` gives (external,
+    dissipation, modulation) as one vector, and ``simulation_function`` (ode, alg, power) from
+    one evaluation of the blocks, for the integrator and its energy quadratures.
     """
 
     name: str
@@ -85,6 +88,8 @@ class Dae:
     output_function: ca.Function
     energy_function: ca.Function
     component_energy: ca.Function
+    power_function: ca.Function
+    simulation_function: ca.Function
     components: tuple[str, ...]
     meta: dict[str, object] = field(default_factory=dict)
 
@@ -256,7 +261,7 @@ def assemble(name: str, components: Sequence[Component], bonds: Sequence[Bond] =
         raise PortError(f"{name}: the inputs of block(s) {', '.join(b.name for b in mx_blocks)} depend on their "
                         "own outputs (algebraic loop through a rootfinder block)")
     ode, alg = sub(ca.vertcat(*[c.ode for c in order])), sub(ca.vertcat(*[c.alg for c in order]))
-    y = ca.vertcat(sub(ca.vertcat(*[c.y for c in order])), resolved)
+    y = ca.vertcat(sub(ca.vertcat(*[c.y for c in order])), resolved, C)
     energies = ca.vertcat(*[sub(c.energy) for c in order])
     dissipations = ca.vertcat(*[sub(c.dissipation) for c in order])
     ext_power = 0
@@ -264,6 +269,8 @@ def assemble(name: str, components: Sequence[Component], bonds: Sequence[Bond] =
         for p in c.ports:
             if (c.name, p.name) not in bonded:
                 ext_power = ext_power + c._signal_expr(p.effort) * c._signal_expr(p.flow)
+        if "source_power" in c.meta:   # an internal source (stiff grid, pitch drive): its power output
+            ext_power = ext_power + c.y[c.index("y", str(c.meta["source_power"]))]
     ext_power = sub(ca.SX(ext_power))
     # power injected by modulating inputs (centrifugal stiffening): dH_c/du . du/dt along the solution
     mod_power = ca.SX(0)
@@ -278,37 +285,53 @@ def assemble(name: str, components: Sequence[Component], bonds: Sequence[Bond] =
     dHdt = ca.mtimes(ca.jacobian(H, X), ode)
 
     t, p = ca.SX.sym("t"), ca.SX.sym("p", 0)
-    core = ca.Function(f"{name}_core", [t, X, Z, ext, C, p],
-                       [ode, alg, y, ca.vertcat(H, ca.sum1(dissipations), ext_power, dHdt, mod_power), energies,
-                        dissipations])
+    sx_args = [t, X, Z, ext, C, p]
+    # separate SX functions, so that each caller evaluates only what it needs
+    cores = {
+        "dae": ca.Function(f"{name}_core_dae", sx_args, [ode, alg]),
+        "y": ca.Function(f"{name}_core_y", sx_args, [y]),
+        "energy": ca.Function(f"{name}_core_energy", sx_args,
+                              [H, ca.sum1(dissipations), ext_power, dHdt, mod_power]),
+        "power": ca.Function(f"{name}_core_power", sx_args, [ca.vertcat(ext_power, ca.sum1(dissipations), mod_power)]),
+        "components": ca.Function(f"{name}_core_components", sx_args, [energies, dissipations]),
+    }
     pre = ca.Function(f"{name}_blocks_in", [t, X, Z, ext, p], [block_in])
 
-    tm, Xm, Zm, Um, Pm = (ca.MX.sym(k, n) for k, n in (("t", 1), ("x", X.shape[0]), ("z", Z.shape[0]),
-                                                        ("u", ext.shape[0]), ("p", 0)))
     if mx_blocks:
+        tm, Xm, Zm, Um, Pm = (ca.MX.sym(k, n) for k, n in (("t", 1), ("x", X.shape[0]), ("z", Z.shape[0]),
+                                                            ("u", ext.shape[0]), ("p", 0)))
         bin_ = pre(tm, Xm, Zm, Um, Pm)
         outs, k = [], 0
         for b in mx_blocks:
             outs.append(b.function(bin_[k:k + len(b.inputs)]))
             k += len(b.inputs)
-        Cm = ca.vertcat(*outs)
-        res = core(tm, Xm, Zm, Um, Cm, Pm)
-        args, names = [tm, Xm, Zm, Um, Pm], ["t", "x", "z", "u", "p"]
+        args, cut_value = [tm, Xm, Zm, Um, Pm], ca.vertcat(*outs)
     else:
-        res = core(t, X, Z, ext, ca.SX(0, 1), p)
-        args, names = [t, X, Z, ext, p], ["t", "x", "z", "u", "p"]
-    f = ca.Function(f"{name}_dae", args, [res[0], res[1]], names, ["ode", "alg"])
-    h = ca.Function(f"{name}_outputs", args, [res[2]], names, ["y"])
-    e = ca.Function(f"{name}_energy", args, [res[3][k] for k in range(5)], names,
-                    ["energy", "dissipation", "external_power", "dHdt", "modulation_power"])
-    ce = ca.Function(f"{name}_component_energy", args, [res[4], res[5]], names, ["energy", "dissipation"])
+        args, cut_value = [t, X, Z, ext, p], ca.SX(0, 1)
+
+    def wrap(label: str, core: str, out_names: list[str], pick: slice | None = None) -> ca.Function:
+        res = cores[core](args[0], args[1], args[2], args[3], cut_value, args[4])
+        res = res if isinstance(res, tuple | list) else [res]
+        return ca.Function(f"{name}_{label}", args, list(res), ["t", "x", "z", "u", "p"], out_names)
+
+    f = wrap("dae", "dae", ["ode", "alg"])
+    h = wrap("outputs", "y", ["y"])
+    e = wrap("energy", "energy", ["energy", "dissipation", "external_power", "dHdt", "modulation_power"])
+    pw = wrap("power", "power", ["power"])
+    ce = wrap("component_energy", "components", ["energy", "dissipation"])
+    both = cores["dae"](args[0], args[1], args[2], args[3], cut_value, args[4])
+    sim = ca.Function(f"{name}_dae_power", args, [both[0], both[1], cores["power"](args[0], args[1], args[2], args[3],
+                                                                                   cut_value, args[4])],
+                      ["t", "x", "z", "u", "p"], ["ode", "alg", "power"])
 
     states = tuple(Signal(f"{c.name}.{s.name}", s.unit, s.description) for c in order for s in c.states)
     algs = tuple(Signal(f"{c.name}.{s.name}", s.unit, s.description) for c in order for s in c.algebraics)
     outs_sig = tuple(Signal(f"{c.name}.{s.name}", s.unit, s.description) for c in order for s in c.outputs)
     outs_sig += tuple(Signal(f"{c.name}.{s.name}", s.unit, s.description) for c in order for s in c.inputs)
+    outs_sig += tuple(Signal(f"{b.name}.{s.name}", s.unit, s.description) for b in mx_blocks for s in b.outputs)
     return Dae(name=name, states=states, algebraics=algs, inputs=tuple(inputs), outputs=outs_sig, parameters=(),
-               function=f, output_function=h, energy_function=e, component_energy=ce,
+               function=f, output_function=h, energy_function=e, component_energy=ce, power_function=pw,
+               simulation_function=sim,
                components=tuple(c.name for c in order), meta=dict(meta or {}))
 
 

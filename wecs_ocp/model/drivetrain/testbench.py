@@ -293,27 +293,29 @@ def torque_slip_curve(turbine: Turbine, slips: np.ndarray, frame: Frame = "dq") 
     names = ["generator.torque_e", "generator.stator_current_rms", "generator.power_e"]
     if frame == "abc":
         abc = generator_on_grid(turbine, "abc")
-        X = np.array([dq_to_abc(bench, abc, x, turbine) for x in X])
+        X = np.array([dq_to_abc(bench.state_names, abc.state_names, x, turbine) for x in X])
         bench = abc
     Y = np.array(bench.evaluator(names).map(len(X))(X.T, U.T))
     return {"slip": np.asarray(slips, dtype=float), "torque_nm": Y[0], "stator_current_a": Y[1], "power_w": Y[2]}
 
 
-def dq_to_abc(bench_dq: Bench, bench_abc: Bench, x_dq: np.ndarray, turbine: Turbine, *,
+def dq_to_abc(names_dq: list[str], names_abc: list[str], x_dq: np.ndarray, turbine: Turbine, *,
               phase: float = 0.0, theta_m: float = 0.0) -> np.ndarray:
-    """Map a state of a dq bench to the same physical state of the abc bench.
+    """Map a state of a dq model (state names ``names_dq``) to the same physical state of the
+    abc model (``names_abc``): any bench or assembled model with the components named
+    ``generator`` and ``grid``.
 
     Stator and grid quantities rotate with the grid phase ``phase`` (rad), rotor quantities with
-    ``phase - p theta_m`` (rotor windings turn with the rotor); mechanical states are copied.
+    ``phase - p theta_m`` (rotor windings turn with the rotor); other states are copied by name.
     """
-    v = dict(zip(bench_dq.state_names, x_dq, strict=True))
+    v = dict(zip(names_dq, x_dq, strict=True))
     p = turbine.generator.pole_pairs
-    out = np.zeros(bench_abc.x.shape[0])
+    out = np.zeros(len(names_abc))
     groups = {"generator.psi_s": ("generator.psi_ds", "generator.psi_qs", phase),
               "generator.psi_r": ("generator.psi_dr", "generator.psi_qr", phase - p * theta_m),
               "grid.i_load_": ("grid.i_load_d", "grid.i_load_q", phase),
               "grid.i_line_": ("grid.i_line_d", "grid.i_line_q", phase)}
-    for i, name in enumerate(bench_abc.state_names):
+    for i, name in enumerate(names_abc):
         if name == "grid.phase":
             out[i] = phase
         elif name == "generator.theta_m":

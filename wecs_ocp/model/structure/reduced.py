@@ -36,9 +36,9 @@ def rigid_rotor_component(turbine: Turbine, name: str = "rotor", sections: int |
     lss : effort in ``lss.torque`` (N m on the rotor from the shaft), flow out ``lss.omega``.
     tower_fa_force : flow in ``tower_fa.v`` (tower-top fore-aft velocity), effort out
         ``tower_fa.force`` (N, on the rotor from the tower top: minus the thrust).
-    b{b}_tors : flow in ``b{b}_tors.w`` (pitch rate), effort out ``b{b}_tors.moment`` (on the
-        blade from the servo: minus the sum of the section pitching moments; the blades' pitch
-        inertia belongs to the servo in this preset).
+    tors : flow in ``tors.w`` (collective pitch rate), effort out ``tors.moment`` (on the blades
+        from the servo: minus the sum of all section pitching moments; the blades' pitch inertia
+        belongs to the collective servo in this preset).
     b{b}_s{i}_axial, b{b}_s{i}_tangential, b{b}_s{i}_pitch : effort in (section loads), flow out
         (``b{b}.s{i}.v_axial`` = tower-top velocity, ``b{b}.s{i}.v_tangential`` = Omega r_i,
         ``b{b}.s{i}.w_pitch`` = pitch rate).
@@ -50,24 +50,23 @@ def rigid_rotor_component(turbine: Turbine, name: str = "rotor", sections: int |
     r = s.edge.radius
     sx = ca.SX.sym
     omega, psi, T, v_top = sx("omega"), sx("psi"), sx("T"), sx("v_top")
-    fa, ft, mp, wp = sx("fa", B * n), sx("ft", B * n), sx("mp", B * n), sx("wp", B)
+    fa, ft, mp, wp = sx("fa", B * n), sx("ft", B * n), sx("mp", B * n), sx("wp")
     torque = sum(ft[b * n + i] * r[i] for b in range(B) for i in range(n))
     omega_dot = (torque + T - turbine.hub.damping * omega) / J
     inputs = [Signal("lss.torque", "N*m"), Signal("tower_fa.v", "m/s")]
-    inputs += [Signal(f"b{b}_tors.w", "rad/s") for b in range(1, B + 1)]
-    outputs = [Signal("lss.omega", "rad/s"), Signal("tower_fa.force", "N")]
-    outputs += [Signal(f"b{b}_tors.moment", "N*m") for b in range(1, B + 1)]
-    # rigid, massless in pitch: the root balances the section pitching moments
-    y = [omega, -ca.sum1(fa)] + [-ca.sum1(mp[b * n:(b + 1) * n]) for b in range(B)]
-    ports = [Port("lss", "lss.torque", "lss.omega", "effort"), Port("tower_fa_force", "tower_fa.force", "tower_fa.v", "flow")]
-    ports += [Port(f"b{b}_tors", f"b{b}_tors.moment", f"b{b}_tors.w", "flow") for b in range(1, B + 1)]
+    inputs += [Signal("tors.w", "rad/s")]
+    outputs = [Signal("lss.omega", "rad/s"), Signal("tower_fa.force", "N"), Signal("tors.moment", "N*m")]
+    # rigid and massless in pitch: the collective root balances all section pitching moments
+    y = [omega, -ca.sum1(fa), -ca.sum1(mp)]
+    ports = [Port("lss", "lss.torque", "lss.omega", "effort"), Port("tower_fa_force", "tower_fa.force", "tower_fa.v", "flow"),
+             Port("tors", "tors.moment", "tors.w", "flow")]
     for b in range(1, B + 1):
         for i in range(1, n + 1):
             for key, unit in (("f_axial", "N"), ("f_tangential", "N"), ("m_pitch", "N*m")):
                 inputs.append(Signal(f"b{b}.s{i}.{key}", unit))
             outputs += [Signal(f"b{b}.s{i}.v_axial", "m/s"), Signal(f"b{b}.s{i}.v_tangential", "m/s"),
                         Signal(f"b{b}.s{i}.w_pitch", "rad/s"), Signal(f"b{b}.s{i}.torsion", "rad")]
-            y += [v_top, omega * r[i - 1], wp[b - 1], ca.SX(0.0)]
+            y += [v_top, omega * r[i - 1], wp, ca.SX(0.0)]
             ports += [Port(f"b{b}_s{i}_axial", f"b{b}.s{i}.f_axial", f"b{b}.s{i}.v_axial", "effort"),
                       Port(f"b{b}_s{i}_tangential", f"b{b}.s{i}.f_tangential", f"b{b}.s{i}.v_tangential", "effort"),
                       Port(f"b{b}_s{i}_pitch", f"b{b}.s{i}.m_pitch", f"b{b}.s{i}.w_pitch", "effort")]

@@ -1,0 +1,1 @@
+"""Steady operating points (trim), linearisation, modal analysis, multi-blade transform."""

@@ -1,0 +1,282 @@
+"""The complete turbine (paper §2.6, Fig. 36): components bonded into one DAE, by preset.
+
+Presets are choices of components, not branches in the solvers:
+
+- ``paper``: abc generator (eqs. 42-47) on the grid, flexible gearbox, flexible blades (flap,
+  edge, torsion) and tower (fore-aft, side-side) on the paper's 3 sections, hub, three pitch
+  servos, section BEM;
+- ``dq``: the same with the dq generator and grid;
+- ``control``: the reduced model for MPC: rigid rotor with the BEM, the tower's first
+  fore-aft mode, rigid gearbox between the compliant shafts, dq generator, one collective servo.
+
+Coupling (paper §2.6 and beyond): each section's axial inflow is its wind (power-law shear at
+the section's height as the blade turns) minus its absolute flapwise velocity, which includes
+the tower-top motion; its tangential speed is the absolute edgewise velocity (Omega r plus
+the edgewise deflection rate); its local pitch is the servo's pitch plus the elastic torsion
+(the twist is added in the BEM). The aerodynamic loads act on the blade sections; the rotor
+drives the drivetrain through the hub, the drivetrain the generator, the generator the grid.
+
+External inputs: ``wind`` (m/s, hub height), pitch commands (``pitch_ref{b}`` (rad) with the
+servos' own inner loop, or ``pitch_voltage{b}`` (V) without it; one collective ``pitch_ref``
+or ``pitch_voltage`` in the control preset) and ``grid_voltage`` (per unit).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import casadi as ca
+import numpy as np
+
+from ..errors import ParameterError
+from ..parameters import BladeParams, Turbine, with_changes
+from .aero.bem import BemOptions, section_bem
+from .aero.polar import Polar, load_polar
+from .assembly import Block, Bond, Dae, Link, assemble
+from .component import Component, Signal, make_component
+from .drivetrain.gearbox import drivetrain, rigid_gearbox
+from .drivetrain.generator import induction_generator
+from .drivetrain.grid import grid
+from .pitch import pitch_controller, pitch_servo
+from .structure.blade import blade_component, blade_structure, refine_blade
+from .structure.hub import hub_component
+from .structure.reduced import modal_tower_component, rigid_rotor_component
+from .structure.tower import tower_component, tower_structure
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A choice of components (see the module docstring)."""
+
+    name: str
+    frame: str
+    flexible_gearbox: bool
+    flexible_rotor: bool
+    modal_tower: bool
+    description: str
+
+
+PRESETS: dict[str, Preset] = {
+    "paper": Preset("paper", "abc", True, True, False,
+                    "abc generator, flexible gearbox, flexible blades and tower (paper's 3 sections)"),
+    "dq": Preset("dq", "dq", True, True, False, "as paper, with the dq generator and grid"),
+    "control": Preset("control", "dq", False, False, True,
+                      "rigid rotor + BEM, first tower fore-aft mode, rigid gearbox with shaft torsion, dq generator, "
+                      "collective pitch servo"),
+}
+
+
+@dataclass(frozen=True, eq=False)
+class TurbineModel:
+    """An assembled turbine: the DAE plus the names of the quantities studies ask for.
+
+    ``signals`` maps a role (``rotor_speed``, ``generator_speed``, ``lss_torque``,
+    ``hss_torque``, ``electrical_power``, ``gearbox_vibration``, ``tower_top_fa``, ...) to the
+    DAE output that carries it; ``blade`` is the (refined) blade of the aerodynamics.
+    """
+
+    turbine: Turbine
+    preset: Preset
+    dae: Dae
+    blade: BladeParams
+    pitch_input: str
+    shear_exponent: float
+    signals: dict[str, str] = field(default_factory=dict)
+    meta: dict[str, object] = field(default_factory=dict)
+
+    @property
+    def n_blades(self) -> int:
+        return self.turbine.turbine.n_blades
+
+    @property
+    def collective(self) -> bool:
+        return not self.preset.flexible_rotor
+
+    def pitch_inputs(self) -> list[str]:
+        base = "pitch_ref" if self.pitch_input == "angle" else "pitch_voltage"
+        return [base] if self.collective else [f"{base}{b}" for b in range(1, self.n_blades + 1)]
+
+    def section_names(self, blade: int, key: str) -> list[str]:
+        """DAE output names of a per-section aerodynamic quantity of one blade (``f_axial``,
+        ``f_tangential``, ``m_pitch``, ``v_axial``, ``v_tangential``, ``a``, ``phi``, ...)."""
+        n = self.blade.n_sections
+        if key in ("a", "a_prime", "phi", "alpha", "residual", "wind"):
+            return [f"aero{blade}.{key}{i}" for i in range(1, n + 1)]
+        owner = f"blade{blade}.s" if self.preset.flexible_rotor else f"rotor.b{blade}.s"
+        return [f"{owner}{i}.{key}" for i in range(1, n + 1)]
+
+
+def _aero_block(name: str, blade: BladeParams, n_blades: int, polar: Polar, options: BemOptions, rho: float) -> Block:
+    """The section BEM of one blade as a memoryless block with a rootfinder node.
+
+    Inputs per section: ``wind{i}`` (m/s), ``v_axial{i}`` (blade flapwise velocity), ``v_tangential{i}``,
+    ``torsion{i}`` (rad), and ``pitch`` (rad). Outputs: ``f_axial{i}``, ``f_tangential{i}`` (N),
+    ``m_pitch{i}`` (N m), ``a{i}``, ``a_prime{i}``, ``phi{i}``, ``alpha{i}`` (rad), ``residual{i}``.
+
+    The moment of eq. 39, M_x = q c l (C_m c + y_G C_n - (z_G - z_a) C_t), is applied to the
+    blade's torsion with M_x > 0 towards feather. The paper does not state the sense; this one
+    makes the y_G C_n term restoring (more normal force twists the section towards feather,
+    which lowers alpha), and with it the paper's torsionally soft blades reach 825 kW at 13 m/s
+    against the paper's 733 kW. With the other sense the twist feeds itself (12 deg of tip twist
+    at 13 m/s) and the power at 13 m/s falls below zero, which the paper does not show.
+    """
+    n = blade.n_sections
+    bem = section_bem(blade, n_blades, polar, options)
+    u = ca.MX.sym("u", 4 * n + 1)
+    wind, v_flap, v_edge, tors, beta = u[:n], u[n:2 * n], u[2 * n:3 * n], u[3 * n:4 * n], u[4 * n]
+    out = bem(wind - v_flap, v_edge, beta + tors, rho)
+    y = ca.vertcat(out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[9])
+    ins = [Signal(f"{k}{i}", unit) for k, unit in (("wind", "m/s"), ("v_axial", "m/s"), ("v_tangential", "m/s"),
+                                                  ("torsion", "rad")) for i in range(1, n + 1)]
+    ins.append(Signal("pitch", "rad"))
+    outs = [Signal(f"{k}{i}", unit) for k, unit in (("f_axial", "N"), ("f_tangential", "N"), ("m_pitch", "N*m"),
+                                                   ("a", "-"), ("a_prime", "-"), ("phi", "rad"), ("alpha", "rad"),
+                                                   ("residual", "-")) for i in range(1, n + 1)]
+    return Block(name, tuple(ins), tuple(outs), ca.Function(name, [u], [y]))
+
+
+def _windfield(turbine: Turbine, blade: BladeParams, alpha: float) -> Component:
+    """Wind at every blade section from the hub-height wind, power-law shear (z/z_hub)^alpha at
+    the section's height z = z_hub + r cos(psi_b) as blade b turns (psi = 0: pointing up)."""
+    B, n, H = turbine.turbine.n_blades, blade.n_sections, turbine.turbine.hub_height
+    v, psi = ca.SX.sym("v"), ca.SX.sym("psi", B)
+    r = blade.section_radius
+    y = [v * ((H + r[i] * ca.cos(psi[b])) / H) ** alpha if alpha else v for b in range(B) for i in range(n)]
+    return make_component("windfield", states=[], x=ca.SX(0, 1), ode=ca.SX(0, 1),
+                          inputs=[Signal("hub", "m/s")] + [Signal(f"psi{b}", "rad") for b in range(1, B + 1)],
+                          u=ca.vertcat(v, psi),
+                          outputs=[Signal(f"b{b}.s{i}", "m/s") for b in range(1, B + 1) for i in range(1, n + 1)],
+                          y=ca.vertcat(*y))
+
+
+def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = None, pitch_input: str = "angle",
+                shear_exponent: float = 0.0, bem_options: BemOptions | None = None, polar: Polar | None = None
+                ) -> TurbineModel:
+    """Assemble the turbine.
+
+    Parameters
+    ----------
+    preset : {"paper", "dq", "control"}
+    sections : int, optional
+        Beam sections of blades and tower (default: the turbine file's, 3).
+    pitch_input : {"angle", "voltage"}
+        "angle": the servos run their own position loop on ``pitch_ref`` inputs; "voltage":
+        the motor voltages are the inputs (the MPC's).
+    shear_exponent : float (-)
+        Power-law exponent of the wind shear (0: uniform inflow, the paper's case).
+    """
+    if preset not in PRESETS:
+        raise ParameterError(f"unknown preset '{preset}'; expected one of {', '.join(PRESETS)}")
+    if pitch_input not in ("angle", "voltage"):
+        raise ParameterError(f"pitch_input must be 'angle' or 'voltage', got '{pitch_input}'")
+    if sections is not None and sections < 1:
+        raise ParameterError(f"sections must be a positive whole number, got {sections}")
+    if not (np.isfinite(shear_exponent) and 0.0 <= shear_exponent < 1.0):
+        raise ParameterError(f"shear exponent must be in [0, 1), got {shear_exponent}")
+    pre = PRESETS[preset]
+    B = turbine.turbine.n_blades
+    blade = refine_blade(turbine.blade, sections) if sections else turbine.blade
+    n = blade.n_sections
+    polar = polar or load_polar()
+    options = bem_options or BemOptions()
+    rho = turbine.environment.air_density
+
+    comps: list[Component] = []
+    bonds: list[Bond] = []
+    links: list[Link] = [Link("input:wind", "windfield.hub")]
+    inputs = [Signal("wind", "m/s", "hub-height wind speed")]
+    blocks = [_aero_block(f"aero{b}", blade, B, polar, options, rho) for b in range(1, B + 1)]
+    comps.append(_windfield(turbine, blade, shear_exponent))
+
+    # ---- rotor and tower ------------------------------------------------------------------
+    if pre.flexible_rotor:
+        structure = blade_structure(blade)
+        comps += [blade_component(structure, f"blade{b}") for b in range(1, B + 1)]
+        comps.append(hub_component(turbine))
+        top_mass = turbine.nacelle.mass + turbine.hub.mass
+        comps.append(tower_component(tower_structure(turbine.tower, top_mass, turbine.nacelle.tilt_inertia, sections)))
+        rotor_name, owner = "hub", "blade{b}.s{i}"
+        for b in range(1, B + 1):
+            bonds += [Bond(f"hub.b{b}_{k}_{e}", f"blade{b}.root_{k}_{e}") for k in ("flap", "edge")
+                      for e in ("force", "moment")]
+            links.append(Link("hub.omega", f"blade{b}.omega"))
+        bonds += [Bond(f"hub.tower_{d}_{k}", f"tower.top_{d}_{k}") for d in ("fa", "ss") for k in ("force", "moment")]
+    else:
+        comps.append(rigid_rotor_component(turbine, "rotor", sections))
+        top_mass = turbine.nacelle.mass + turbine.hub.mass + B * blade.total_mass
+        comps.append(modal_tower_component(turbine, top_mass, turbine.nacelle.tilt_inertia, sections))
+        rotor_name, owner = "rotor", "rotor.b{b}.s{i}"
+        bonds.append(Bond("rotor.tower_fa_force", "tower.top_fa_force"))
+
+    # ---- aerodynamics ---------------------------------------------------------------------
+    for b in range(1, B + 1):
+        links.append(Link(f"{rotor_name}.psi{b}", f"windfield.psi{b}"))
+        for i in range(1, n + 1):
+            sec = owner.format(b=b, i=i)
+            links += [Link(f"windfield.b{b}.s{i}", f"aero{b}.wind{i}"), Link(f"{sec}.v_axial", f"aero{b}.v_axial{i}"),
+                      Link(f"{sec}.v_tangential", f"aero{b}.v_tangential{i}"), Link(f"{sec}.torsion", f"aero{b}.torsion{i}")]
+            links += [Link(f"aero{b}.{k}{i}", f"{sec}.{k}") for k in ("f_axial", "f_tangential", "m_pitch")]
+
+    # ---- pitch ----------------------------------------------------------------------------
+    servos = ["pitch"] if not pre.flexible_rotor else [f"pitch{b}" for b in range(1, B + 1)]
+    for k, name in enumerate(servos, start=1):
+        if pre.flexible_rotor:
+            comps.append(pitch_servo(turbine, name=name))
+            bonds.append(Bond(f"{name}.blade", f"blade{k}.root_tors"))
+            links.append(Link(f"{name}.pitch", f"aero{k}.pitch"))
+        else:
+            rigid = with_changes(turbine, pitch={"blade_pitch_inertia": turbine.pitch.blade_pitch_inertia
+                                                 + float(np.sum(blade.torsional_inertia))})
+            comps.append(pitch_servo(rigid, blades=B, name=name))
+            bonds.append(Bond(f"{name}.blade", "rotor.tors"))
+            links += [Link(f"{name}.pitch", f"aero{b}.pitch") for b in range(1, B + 1)]
+        suffix = "" if len(servos) == 1 else str(k)
+        if pitch_input == "angle":
+            ctrl = f"{name}_control"
+            comps.append(pitch_controller(turbine if pre.flexible_rotor else rigid, name=ctrl))
+            links += [Link(f"input:pitch_ref{suffix}", f"{ctrl}.pitch_ref"), Link(f"{name}.pitch", f"{ctrl}.pitch"),
+                      Link(f"{name}.rate", f"{ctrl}.pitch_rate"), Link(f"{ctrl}.voltage", f"{name}.voltage")]
+            inputs.append(Signal(f"pitch_ref{suffix}", "rad", "pitch reference of the servo's inner loop"))
+        else:
+            links.append(Link(f"input:pitch_voltage{suffix}", f"{name}.voltage"))
+            inputs.append(Signal(f"pitch_voltage{suffix}", "V", "pitch motor voltage command"))
+
+    # ---- drivetrain, generator, grid --------------------------------------------------------
+    comps.append(drivetrain(turbine) if pre.flexible_gearbox else rigid_gearbox(turbine))
+    comps.append(induction_generator(turbine, pre.frame))
+    comps.append(grid(turbine, pre.frame))
+    bonds += [Bond(f"{rotor_name}.lss", "drivetrain.rotor"), Bond("drivetrain.generator", "generator.shaft")]
+    bonds += [Bond(f"generator.{k}", f"grid.{k}") for k in (("a", "b", "c") if pre.frame == "abc" else ("d", "q"))]
+    links.append(Link("input:grid_voltage", "grid.voltage_pu"))
+    inputs.append(Signal("grid_voltage", "-", "grid source voltage, per unit of the rated voltage"))
+
+    dae = assemble(f"wecs_{preset}", comps, bonds, links, inputs, blocks,
+                   meta={"preset": preset, "sections": n, "pitch_input": pitch_input})
+    signals = {
+        "rotor_speed": f"{rotor_name}.omega", "azimuth": f"{rotor_name}.psi1",
+        "generator_speed": "generator.speed", "lss_torque": "drivetrain.lss_torque", "hss_torque": "drivetrain.hss_torque",
+        "electrical_power": "generator.power_e", "gearbox_vibration": "drivetrain.gearbox_vibration",
+        "tower_top_fa": "tower.top_fa.deflection", "tower_top_acc": "tower.top_fa.acceleration",
+        "tower_base_moment": "tower.base_fa.moment", "slip": "generator.slip",
+        "stator_current": "generator.stator_current_rms", "electromagnetic_torque": "generator.torque_e",
+    }
+    for k, name in enumerate(servos, start=1):
+        signals[f"pitch{k}"] = f"{name}.pitch"
+        signals[f"pitch_current{k}"] = f"{name}.current"
+        signals[f"pitch_rate{k}"] = f"{name}.rate"
+    if pre.flexible_rotor:
+        signals["tower_top_ss"] = "tower.top_ss.deflection"
+        for b in range(1, B + 1):
+            signals[f"blade{b}_tip_flap"] = f"blade{b}.tip.flap_deflection"
+            signals[f"blade{b}_tip_edge"] = f"blade{b}.tip.edge_deflection"
+            signals[f"blade{b}_root_flap_moment"] = f"blade{b}.root_flap.moment"
+    return TurbineModel(turbine=turbine, preset=pre, dae=dae, blade=blade, pitch_input=pitch_input,
+                        shear_exponent=shear_exponent, signals=signals)
+
+
+def with_preset(model: TurbineModel, preset: str) -> TurbineModel:
+    """The same turbine and options on another preset."""
+    return build_model(model.turbine, preset, sections=model.blade.n_sections if model.preset.flexible_rotor else None,
+                       pitch_input=model.pitch_input, shear_exponent=model.shear_exponent)
+
+
+__all__ = ["PRESETS", "Preset", "TurbineModel", "build_model", "with_preset", "replace"]
