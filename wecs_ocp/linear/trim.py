@@ -21,7 +21,8 @@ import casadi as ca
 import numpy as np
 
 from ..errors import TrimError
-from ..model.drivetrain.testbench import drivetrain_on_grid, dq_to_abc, steady_state as bench_steady_state
+from ..model.drivetrain.testbench import dq_to_abc, drivetrain_on_grid
+from ..model.drivetrain.testbench import steady_state as bench_steady_state
 from ..model.turbine import TurbineModel, build_model
 
 CYCLIC = (".psi", "generator.theta_m", "grid.phase")
