@@ -79,8 +79,10 @@ def simulate(dae: Dae, t_end: float, x0: np.ndarray, inputs: Mapping[str, InputS
     x0 = np.asarray(x0, dtype=float)
     if x0.shape != (dae.n_x,) or not np.all(np.isfinite(x0)):
         raise ParameterError(f"simulate: initial state must be {dae.n_x} finite numbers")
-    z0 = np.zeros(dae.n_z) if z0 is None else np.asarray(z0, dtype=float)
     u_of_t = _input_function(dae, inputs)
+    if z0 is None:
+        z0 = np.array(dae.algebraic_guess(t0, x0, np.zeros(dae.n_z), u_of_t(t0), [])).ravel()
+    z0 = np.asarray(z0, dtype=float)
     n_out = int(round((t_end - t0) / dt))
     grid = t0 + dt * np.arange(n_out + 1)
     grid[-1] = t_end
@@ -103,7 +105,7 @@ def simulate(dae: Dae, t_end: float, x0: np.ndarray, inputs: Mapping[str, InputS
         if steps not in integrators:
             integrators[steps] = ca.integrator("sim", "idas", spec, 0.0, dt * np.arange(1, steps + 1), iopts)
         return integrators[steps]
-    out_fn = dae.output_function
+    out_fn = dae.report_function
 
     rows_x, rows_z, times, quads = [x0], [z0], [grid[0]], [np.zeros(3)]
     xk, zk, qk = x0, z0, np.zeros(3)
@@ -155,23 +157,19 @@ def _collect(dae: Dae, out_fn: ca.Function, u_of_t: ca.Function, times: list[flo
              rows_x: list[np.ndarray], rows_z: list[np.ndarray], quads: list[np.ndarray], wall: float,
              complete: bool) -> TimeSeries:
     t = np.array(times)
-    X, Z, Q = np.array(rows_x), np.array(rows_z).reshape(len(t), dae.n_z), np.array(quads)
-    U = np.array(u_of_t.map(len(t))(t.reshape(1, -1))).reshape(dae.n_u, len(t)).T if dae.n_u else np.zeros((len(t), 0))
-    Y = np.array(out_fn.map(len(t))(t.reshape(1, -1), X.T, Z.T, U.T, np.zeros((0, len(t))))).T
-    Hs = _energy(dae, t, X, Z, U)
-    names = dae.state_names + dae.algebraic_names + dae.output_names + [f"input.{n}" for n in dae.input_names]
+    n = len(t)
+    X, Z, Q = np.array(rows_x), np.array(rows_z).reshape(n, dae.n_z), np.array(quads)
+    U = np.array(u_of_t.map(n)(t.reshape(1, -1))).reshape(dae.n_u, n).T if dae.n_u else np.zeros((n, 0))
+    # outputs and stored energy in one evaluation per time, on both cores
+    Y, H = (np.array(v) for v in out_fn.map(n, "thread", 2)(t.reshape(1, -1), X.T, Z.T, U.T, np.zeros((0, n))))
+    names = dae.state_names + dae.algebraic_names + dae.output_names + [f"input.{k}" for k in dae.input_names]
     names += ["energy.stored", "energy.external", "energy.dissipated", "energy.modulation"]
     units = [s.unit for s in dae.states] + [s.unit for s in dae.algebraics] + [s.unit for s in dae.outputs]
     units += [s.unit for s in dae.inputs] + ["J"] * 4
-    data = np.hstack([X, Z, Y, U, Hs.reshape(-1, 1), Q])
+    data = np.hstack([X, Z, Y.T, U, H.reshape(-1, 1), Q])
     meta = {"model": dae.name, "complete": complete, "wall_time_s": time.perf_counter() - wall,
             **{k: v for k, v in dae.meta.items() if isinstance(v, str | int | float | bool)}}
     return TimeSeries(t, tuple(names), tuple(units), data, meta)
-
-
-def _energy(dae: Dae, t: np.ndarray, X: np.ndarray, Z: np.ndarray, U: np.ndarray) -> np.ndarray:
-    f = dae.energy_function.map(len(t))
-    return np.array(f(t.reshape(1, -1), X.T, Z.T, U.T, np.zeros((0, len(t))))[0]).ravel()
 
 
 def energy_balance_error(result: TimeSeries) -> float:

@@ -51,6 +51,10 @@ class Block:
 
     ``function`` takes one column vector (the inputs, in the order of ``inputs``) and returns
     one (the outputs). ``expand``: whether it can be evaluated on SX symbols.
+
+    A block may also own algebraic variables (``algebraics``, e.g. the BEM inflow angles): then
+    ``function(u, z)`` returns the outputs followed by one residual per algebraic variable, and
+    the DAE gets 0 = residual (the variables become algebraic states seen by IDAS or IPOPT).
     """
 
     name: str
@@ -58,6 +62,8 @@ class Block:
     outputs: tuple[Signal, ...]
     function: ca.Function
     expand: bool = False
+    algebraics: tuple[Signal, ...] = ()
+    initial: ca.Function | None = None   # u -> a consistent guess of the algebraic variables
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,7 +81,9 @@ class Dae:
     linear-in-deflection blade leaves out of the hub's equation). Exactly:
     dH/dt = external power + modulation power - dissipation. ``power_function`` gives (external,
     dissipation, modulation) as one vector, and ``simulation_function`` (ode, alg, power) from
-    one evaluation of the blocks, for the integrator and its energy quadratures.
+    one evaluation of the blocks, for the integrator and its energy quadratures;
+    ``report_function`` (y, energy) likewise, for the results; ``algebraic_guess`` (t, x, z, u, p)
+    -> a consistent value of the algebraic variables (from the blocks' own solvers).
     """
 
     name: str
@@ -90,6 +98,8 @@ class Dae:
     component_energy: ca.Function
     power_function: ca.Function
     simulation_function: ca.Function
+    report_function: ca.Function
+    algebraic_guess: ca.Function
     components: tuple[str, ...]
     meta: dict[str, object] = field(default_factory=dict)
 
@@ -290,6 +300,7 @@ def assemble(name: str, components: Sequence[Component], bonds: Sequence[Bond] =
     cores = {
         "dae": ca.Function(f"{name}_core_dae", sx_args, [ode, alg]),
         "y": ca.Function(f"{name}_core_y", sx_args, [y]),
+        "report": ca.Function(f"{name}_core_report", sx_args, [y, H]),
         "energy": ca.Function(f"{name}_core_energy", sx_args,
                               [H, ca.sum1(dissipations), ext_power, dHdt, mod_power]),
         "power": ca.Function(f"{name}_core_power", sx_args, [ca.vertcat(ext_power, ca.sum1(dissipations), mod_power)]),
@@ -297,41 +308,58 @@ def assemble(name: str, components: Sequence[Component], bonds: Sequence[Bond] =
     }
     pre = ca.Function(f"{name}_blocks_in", [t, X, Z, ext, p], [block_in])
 
+    nz_c = Z.shape[0]
+    nz_b = sum(len(b.algebraics) for b in mx_blocks)
+    residuals: list[ca.MX] = []
     if mx_blocks:
-        tm, Xm, Zm, Um, Pm = (ca.MX.sym(k, n) for k, n in (("t", 1), ("x", X.shape[0]), ("z", Z.shape[0]),
+        tm, Xm, Zm, Um, Pm = (ca.MX.sym(k, n) for k, n in (("t", 1), ("x", X.shape[0]), ("z", nz_c + nz_b),
                                                             ("u", ext.shape[0]), ("p", 0)))
-        bin_ = pre(tm, Xm, Zm, Um, Pm)
-        outs, k = [], 0
+        Zc = Zm[:nz_c]
+        bin_ = pre(tm, Xm, Zc, Um, Pm)
+        outs, guesses, k, kz = [], [ca.MX.zeros(nz_c)], 0, nz_c
         for b in mx_blocks:
-            outs.append(b.function(bin_[k:k + len(b.inputs)]))
+            u_b = bin_[k:k + len(b.inputs)]
+            if b.algebraics:
+                res_b = b.function(u_b, Zm[kz:kz + len(b.algebraics)])
+                outs.append(res_b[:len(b.outputs)])
+                residuals.append(res_b[len(b.outputs):])
+                guesses.append(b.initial(u_b) if b.initial is not None else ca.MX.zeros(len(b.algebraics)))
+                kz += len(b.algebraics)
+            else:
+                outs.append(b.function(u_b))
             k += len(b.inputs)
-        args, cut_value = [tm, Xm, Zm, Um, Pm], ca.vertcat(*outs)
+        args, core_args = [tm, Xm, Zm, Um, Pm], [tm, Xm, Zc, Um, ca.vertcat(*outs), Pm]
+        guess = ca.Function(f"{name}_z_guess", args, [ca.vertcat(*guesses)], ["t", "x", "z", "u", "p"], ["z_guess"])
     else:
-        args, cut_value = [t, X, Z, ext, p], ca.SX(0, 1)
+        args = [t, X, Z, ext, p]
+        core_args = [t, X, Z, ext, ca.SX(0, 1), p]
+        guess = ca.Function(f"{name}_z_guess", args, [ca.SX.zeros(nz_c)], ["t", "x", "z", "u", "p"], ["z_guess"])
 
-    def wrap(label: str, core: str, out_names: list[str], pick: slice | None = None) -> ca.Function:
-        res = cores[core](args[0], args[1], args[2], args[3], cut_value, args[4])
-        res = res if isinstance(res, tuple | list) else [res]
-        return ca.Function(f"{name}_{label}", args, list(res), ["t", "x", "z", "u", "p"], out_names)
+    def call(core: str) -> list:
+        res = cores[core](*core_args)
+        return list(res) if isinstance(res, tuple | list) else [res]
 
-    f = wrap("dae", "dae", ["ode", "alg"])
-    h = wrap("outputs", "y", ["y"])
-    e = wrap("energy", "energy", ["energy", "dissipation", "external_power", "dHdt", "modulation_power"])
-    pw = wrap("power", "power", ["power"])
-    ce = wrap("component_energy", "components", ["energy", "dissipation"])
-    both = cores["dae"](args[0], args[1], args[2], args[3], cut_value, args[4])
-    sim = ca.Function(f"{name}_dae_power", args, [both[0], both[1], cores["power"](args[0], args[1], args[2], args[3],
-                                                                                   cut_value, args[4])],
-                      ["t", "x", "z", "u", "p"], ["ode", "alg", "power"])
+    io = ["t", "x", "z", "u", "p"]
+    dae_out = call("dae")
+    alg_all = ca.vertcat(dae_out[1], *residuals) if residuals else dae_out[1]
+    f = ca.Function(f"{name}_dae", args, [dae_out[0], alg_all], io, ["ode", "alg"])
+    h = ca.Function(f"{name}_outputs", args, call("y"), io, ["y"])
+    e = ca.Function(f"{name}_energy", args, call("energy"), io,
+                    ["energy", "dissipation", "external_power", "dHdt", "modulation_power"])
+    pw = ca.Function(f"{name}_power", args, call("power"), io, ["power"])
+    rep = ca.Function(f"{name}_report", args, call("report"), io, ["y", "energy"])
+    ce = ca.Function(f"{name}_component_energy", args, call("components"), io, ["energy", "dissipation"])
+    sim = ca.Function(f"{name}_dae_power", args, [dae_out[0], alg_all, call("power")[0]], io, ["ode", "alg", "power"])
 
     states = tuple(Signal(f"{c.name}.{s.name}", s.unit, s.description) for c in order for s in c.states)
     algs = tuple(Signal(f"{c.name}.{s.name}", s.unit, s.description) for c in order for s in c.algebraics)
+    algs += tuple(Signal(f"{b.name}.{s.name}", s.unit, s.description) for b in mx_blocks for s in b.algebraics)
     outs_sig = tuple(Signal(f"{c.name}.{s.name}", s.unit, s.description) for c in order for s in c.outputs)
     outs_sig += tuple(Signal(f"{c.name}.{s.name}", s.unit, s.description) for c in order for s in c.inputs)
     outs_sig += tuple(Signal(f"{b.name}.{s.name}", s.unit, s.description) for b in mx_blocks for s in b.outputs)
     return Dae(name=name, states=states, algebraics=algs, inputs=tuple(inputs), outputs=outs_sig, parameters=(),
                function=f, output_function=h, energy_function=e, component_energy=ce, power_function=pw,
-               simulation_function=sim,
+               simulation_function=sim, report_function=rep, algebraic_guess=guess,
                components=tuple(c.name for c in order), meta=dict(meta or {}))
 
 

@@ -22,14 +22,14 @@ or ``pitch_voltage`` in the control preset) and ``grid_voltage`` (per unit).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
 from ..errors import ParameterError
 from ..parameters import BladeParams, Turbine, with_changes
-from .aero.bem import BemOptions, section_bem
+from .aero.bem import BemOptions, section_bem, section_loads, section_residual
 from .aero.polar import Polar, load_polar
 from .assembly import Block, Bond, Dae, Link, assemble
 from .component import Component, Signal, make_component
@@ -81,6 +81,7 @@ class TurbineModel:
     pitch_input: str
     shear_exponent: float
     signals: dict[str, str] = field(default_factory=dict)
+    aero: str = "rootfinder"
     meta: dict[str, object] = field(default_factory=dict)
 
     @property
@@ -100,17 +101,24 @@ class TurbineModel:
         ``f_tangential``, ``m_pitch``, ``v_axial``, ``v_tangential``, ``a``, ``phi``, ...)."""
         n = self.blade.n_sections
         if key in ("a", "a_prime", "phi", "alpha", "residual", "wind"):
-            return [f"aero{blade}.{key}{i}" for i in range(1, n + 1)]
+            return [f"aero{blade}.{key}{i}" for i in range(1, n + 1)]   # phi: an output or an algebraic
         owner = f"blade{blade}.s" if self.preset.flexible_rotor else f"rotor.b{blade}.s"
         return [f"{owner}{i}.{key}" for i in range(1, n + 1)]
 
 
-def _aero_block(name: str, blade: BladeParams, n_blades: int, polar: Polar, options: BemOptions, rho: float) -> Block:
-    """The section BEM of one blade as a memoryless block with a rootfinder node.
+def _aero_block(name: str, blade: BladeParams, n_blades: int, polar: Polar, options: BemOptions, rho: float,
+                algebraic: bool) -> Block:
+    """The section BEM of one blade as a memoryless block.
 
     Inputs per section: ``wind{i}`` (m/s), ``v_axial{i}`` (blade flapwise velocity), ``v_tangential{i}``,
     ``torsion{i}`` (rad), and ``pitch`` (rad). Outputs: ``f_axial{i}``, ``f_tangential{i}`` (N),
     ``m_pitch{i}`` (N m), ``a{i}``, ``a_prime{i}``, ``phi{i}``, ``alpha{i}`` (rad), ``residual{i}``.
+
+    ``algebraic=False``: Ning's residual is solved inside by a rootfinder node (exact derivatives
+    by the implicit-function theorem; the form for trim, linearisation and the NLPs).
+    ``algebraic=True``: the inflow angles are algebraic variables ``phi{i}`` of the DAE with
+    Ning's residual as their equation, so IDAS solves them along with the states (the same
+    model, about seven times cheaper per evaluation); the rootfinder gives their initial value.
 
     The moment of eq. 39, M_x = q c l (C_m c + y_G C_n - (z_G - z_a) C_t), is applied to the
     blade's torsion with M_x > 0 towards feather. The paper does not state the sense; this one
@@ -123,15 +131,25 @@ def _aero_block(name: str, blade: BladeParams, n_blades: int, polar: Polar, opti
     bem = section_bem(blade, n_blades, polar, options)
     u = ca.MX.sym("u", 4 * n + 1)
     wind, v_flap, v_edge, tors, beta = u[:n], u[n:2 * n], u[2 * n:3 * n], u[3 * n:4 * n], u[4 * n]
-    out = bem(wind - v_flap, v_edge, beta + tors, rho)
-    y = ca.vertcat(out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[9])
+    v_ax, pitch = wind - v_flap, beta + tors
     ins = [Signal(f"{k}{i}", unit) for k, unit in (("wind", "m/s"), ("v_axial", "m/s"), ("v_tangential", "m/s"),
                                                   ("torsion", "rad")) for i in range(1, n + 1)]
     ins.append(Signal("pitch", "rad"))
     outs = [Signal(f"{k}{i}", unit) for k, unit in (("f_axial", "N"), ("f_tangential", "N"), ("m_pitch", "N*m"),
                                                    ("a", "-"), ("a_prime", "-"), ("phi", "rad"), ("alpha", "rad"),
                                                    ("residual", "-")) for i in range(1, n + 1)]
-    return Block(name, tuple(ins), tuple(outs), ca.Function(name, [u], [y]))
+    if not algebraic:
+        out = bem(v_ax, v_edge, pitch, rho)
+        y = ca.vertcat(out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[9])
+        return Block(name, tuple(ins), tuple(outs), ca.Function(name, [u], [y]))
+    phi = ca.MX.sym("phi", n)
+    res = section_residual(blade, n_blades, polar, options)(phi, v_ax, v_edge, pitch)
+    fa, ft, mp, a, ap, alpha = section_loads(blade, n_blades, polar, options)(phi, v_ax, v_edge, pitch, rho)
+    outs = [o for o in outs if not o.name.startswith("phi")]
+    y = ca.vertcat(fa, ft, mp, a, ap, alpha, res, res)
+    return Block(name, tuple(ins), tuple(outs), ca.Function(name, [u, phi], [y]),
+                 algebraics=tuple(Signal(f"phi{i}", "rad", f"inflow angle of section {i}") for i in range(1, n + 1)),
+                 initial=ca.Function(f"{name}_phi", [u], [bem(v_ax, v_edge, pitch, rho)[5]]))
 
 
 def _windfield(turbine: Turbine, blade: BladeParams, alpha: float) -> Component:
@@ -149,8 +167,8 @@ def _windfield(turbine: Turbine, blade: BladeParams, alpha: float) -> Component:
 
 
 def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = None, pitch_input: str = "angle",
-                shear_exponent: float = 0.0, bem_options: BemOptions | None = None, polar: Polar | None = None
-                ) -> TurbineModel:
+                shear_exponent: float = 0.0, bem_options: BemOptions | None = None, polar: Polar | None = None,
+                aero: str = "rootfinder") -> TurbineModel:
     """Assemble the turbine.
 
     Parameters
@@ -163,11 +181,17 @@ def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = 
         the motor voltages are the inputs (the MPC's).
     shear_exponent : float (-)
         Power-law exponent of the wind shear (0: uniform inflow, the paper's case).
+    aero : {"rootfinder", "algebraic"}
+        The BEM inflow angles solved inside each block (no algebraic variables: trim,
+        linearisation, MPC) or as algebraic variables of the DAE (fast simulation); see
+        :func:`_aero_block`.
     """
     if preset not in PRESETS:
         raise ParameterError(f"unknown preset '{preset}'; expected one of {', '.join(PRESETS)}")
     if pitch_input not in ("angle", "voltage"):
         raise ParameterError(f"pitch_input must be 'angle' or 'voltage', got '{pitch_input}'")
+    if aero not in ("rootfinder", "algebraic"):
+        raise ParameterError(f"aero must be 'rootfinder' or 'algebraic', got '{aero}'")
     if sections is not None and sections < 1:
         raise ParameterError(f"sections must be a positive whole number, got {sections}")
     if not (np.isfinite(shear_exponent) and 0.0 <= shear_exponent < 1.0):
@@ -184,7 +208,7 @@ def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = 
     bonds: list[Bond] = []
     links: list[Link] = [Link("input:wind", "windfield.hub")]
     inputs = [Signal("wind", "m/s", "hub-height wind speed")]
-    blocks = [_aero_block(f"aero{b}", blade, B, polar, options, rho) for b in range(1, B + 1)]
+    blocks = [_aero_block(f"aero{b}", blade, B, polar, options, rho, aero == "algebraic") for b in range(1, B + 1)]
     comps.append(_windfield(turbine, blade, shear_exponent))
 
     # ---- rotor and tower ------------------------------------------------------------------
@@ -250,7 +274,7 @@ def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = 
     inputs.append(Signal("grid_voltage", "-", "grid source voltage, per unit of the rated voltage"))
 
     dae = assemble(f"wecs_{preset}", comps, bonds, links, inputs, blocks,
-                   meta={"preset": preset, "sections": n, "pitch_input": pitch_input})
+                   meta={"preset": preset, "sections": n, "pitch_input": pitch_input, "aero": aero})
     signals = {
         "rotor_speed": f"{rotor_name}.omega", "azimuth": f"{rotor_name}.psi1",
         "generator_speed": "generator.speed", "lss_torque": "drivetrain.lss_torque", "hss_torque": "drivetrain.hss_torque",
@@ -270,13 +294,19 @@ def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = 
             signals[f"blade{b}_tip_edge"] = f"blade{b}.tip.edge_deflection"
             signals[f"blade{b}_root_flap_moment"] = f"blade{b}.root_flap.moment"
     return TurbineModel(turbine=turbine, preset=pre, dae=dae, blade=blade, pitch_input=pitch_input,
-                        shear_exponent=shear_exponent, signals=signals)
+                        shear_exponent=shear_exponent, signals=signals, aero=aero,
+                        meta={"sections": sections, "bonds": [(b.a, b.b) for b in bonds],
+                              "links": [(k.source, k.target) for k in links],
+                              "components": [c.name for c in comps], "blocks": [b.name for b in blocks]})
 
 
-def with_preset(model: TurbineModel, preset: str) -> TurbineModel:
-    """The same turbine and options on another preset."""
-    return build_model(model.turbine, preset, sections=model.blade.n_sections if model.preset.flexible_rotor else None,
-                       pitch_input=model.pitch_input, shear_exponent=model.shear_exponent)
+def with_options(model: TurbineModel, **changes: object) -> TurbineModel:
+    """The same turbine on other options (``preset``, ``aero``, ``pitch_input``, ...)."""
+    kw: dict[str, object] = {"preset": model.preset.name, "sections": model.meta.get("sections"),
+                             "pitch_input": model.pitch_input, "shear_exponent": model.shear_exponent, "aero": model.aero}
+    kw.update(changes)
+    preset = str(kw.pop("preset"))
+    return build_model(model.turbine, preset, **kw)  # type: ignore[arg-type]
 
 
-__all__ = ["PRESETS", "Preset", "TurbineModel", "build_model", "with_preset", "replace"]
+__all__ = ["PRESETS", "Preset", "TurbineModel", "build_model", "with_options"]

@@ -154,12 +154,15 @@ def _induction(rot: _Rotor, polar: Polar, opt: BemOptions, hub: bool, phi: ca.MX
     if opt.high_induction == "buhl":
         g2 = 2 * F * k - F * (4.0 / 3 - F)
         g3 = 2 * F * k - (25.0 / 9 - 2 * F)
-        sq = ca.sqrt(ca.fmax(g2, 0))
-        buhl = ca.if_else(ca.fabs(g3) < 1e-6, 2 * sq, g3 / (sq + F - 5.0 / 3))
+        # if_else evaluates both branches and their derivatives: keep the branch not taken finite
+        # (sqrt at 0 and a zero denominator would give NaN derivatives through 0 * inf)
+        sq = ca.sqrt(ca.fmax(g2, 1e-12))
+        near = ca.fabs(g3) < 1e-6
+        buhl = ca.if_else(near, 2 * sq, g3 / ca.if_else(near, 1, sq + F - 5.0 / 3))
         windmill = ca.if_else(k <= 2.0 / 3, momentum, buhl)
     elif opt.high_induction == "glauert":
         ac = _GLAUERT_AC
-        K = 1 / k
+        K = 1 / ca.fmax(k, 1e-12)
         X = K * (1 - 2 * ac)
         one_minus_a = 0.5 * (ca.sqrt(ca.fmax(X**2 + 4 * X + 4 * K * ac**2, 0)) - X)
         windmill = ca.if_else(k <= ac / (1 - ac), momentum, 1 / one_minus_a)
@@ -173,7 +176,7 @@ def _induction(rot: _Rotor, polar: Polar, opt: BemOptions, hub: bool, phi: ca.MX
     swirl = fade * rot.sigma * ct / (4 * F * s)  # cos(phi) kappa' (eq. 31 with loss)
     residual = (vy * s * inv1ma - vx * (c - swirl)) / ca.sqrt(vx**2 + vy**2)
     den = 4 * F * s * c - fade * rot.sigma * ct
-    a_prime = ca.if_else(den == 0, 0, fade * rot.sigma * ct / den)  # a' = kappa' / (1 - kappa')
+    a_prime = ca.if_else(den == 0, 0, fade * rot.sigma * ct / ca.if_else(den == 0, 1, den))  # a' = kappa'/(1 - kappa')
     w2 = vx**2 / (s**2 * inv1ma**2)  # relative speed squared, V^2 (1 - a)^2 / sin^2 phi (eq. 37)
     return {"residual": residual, "a": 1 - 1 / inv1ma, "a_prime": a_prime, "alpha": alpha, "cl": cl, "cd": cd,
             "cm": cm, "cn": cn, "ct": ct, "w2": w2, "F": F * ca.DM.ones(rot.n)}
@@ -298,7 +301,7 @@ def section_bem(blade: BladeParams, n_blades: int, polar: Polar | None = None,
         f_lo = ca.if_else(same, f_mid, f_lo)
         hi = ca.if_else(same, hi, mid)
     guess = 0.5 * (lo + hi)
-    rf = ca.rootfinder("bem_phi", "newton", core, {"abstol": opt.tol, "max_iter": 20, "error_on_fail": False})
+    rf = ca.rootfinder("bem_phi", "fast_newton", core, {"abstol": opt.tol, "max_iter": 20, "error_on_fail": False})
     phi = rf(guess, p)
     ind = _induction(rot, polar, opt, hub, phi, vx, vy, theta)
     fa, ft, mp = _loads(rot, ind, rho)
