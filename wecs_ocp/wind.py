@@ -69,13 +69,23 @@ class WindSeries:
         return np.interp(t, self.time, self.speed)
 
     def casadi(self) -> ca.Function:
-        """V(t) as a CasADi Function (linear interpolation, constant beyond the ends)."""
+        """V(t) as a CasADi Function, constant beyond the ends.
+
+        A few breakpoints (ramps, steps) are interpolated linearly, exactly as defined; a sampled
+        series (turbulence, a wind file of more than eight samples) by a cubic B-spline through
+        the samples, so that the integrator meets no kink every sample (a kink forces a small
+        step) — the spline passes through every sample.
+        """
+        t = ca.MX.sym("t")
         if len(self.time) == 1:
-            t = ca.MX.sym("t")
             return ca.Function("wind", [t], [ca.MX(float(self.speed[0]))])
-        t_ext = np.concatenate([[self.time[0] - 1e6], self.time, [self.time[-1] + 1e6]])
-        v_ext = np.concatenate([[self.speed[0]], self.speed, [self.speed[-1]]])
-        return ca.interpolant("wind", "linear", [t_ext], v_ext)
+        if len(self.time) <= 8:
+            t_ext = np.concatenate([[self.time[0] - 1e6], self.time, [self.time[-1] + 1e6]])
+            v_ext = np.concatenate([[self.speed[0]], self.speed, [self.speed[-1]]])
+            return ca.interpolant("wind", "linear", [t_ext], v_ext)
+        spline = ca.interpolant("wind_spline", "bspline", [self.time], self.speed)
+        clipped = ca.fmin(ca.fmax(t, float(self.time[0])), float(self.time[-1]))
+        return ca.Function("wind", [t], [spline(clipped)])
 
     def breakpoints(self) -> np.ndarray:
         return self.time
@@ -194,15 +204,30 @@ def extreme_operating_gust(mean: float, t_start: float, t_end: float, *, rotor_d
     return WindSeries(t, v, f"IEC EOG at {mean} m/s, V_gust {v_gust:.2f} m/s")
 
 
+def rotor_effective(series: WindSeries, rotor_radius: float) -> WindSeries:
+    """The rotor-effective wind of a point series: a first-order low-pass with the rotor-averaging
+    time constant tau = R / V_mean (the coherence of turbulence over the disc fades above about
+    V / (2 pi R)), applied in the frequency domain so the mean is kept."""
+    if len(series.time) < 3:
+        return series
+    dt = float(np.mean(np.diff(series.time)))
+    tau = rotor_radius / max(float(np.mean(series.speed)), 0.1)
+    f = np.fft.rfftfreq(len(series.speed), dt)
+    spec = np.fft.rfft(series.speed) / (1 + 2j * np.pi * f * tau)
+    v = np.fft.irfft(spec, len(series.speed))
+    return WindSeries(series.time, np.clip(v, 0.0, None), f"{series.description}, rotor-effective (tau {tau:.2f} s)")
+
+
 def paper_variable(t_end: float = 100.0) -> WindSeries:
     """Stand-in for the paper's variable-wind case (Figs. 43-48; the paper gives no profile).
 
-    Definition (documented choice): a mean that ramps from 9 to 13 m/s over 10-50 s and holds,
-    plus IEC 61400-1 category A normal turbulence about the local mean (Kaimal, hub height
-    67 m, 0.05 s), seed 2016. It crosses rated wind as the paper's case does.
+    Definition (a documented choice): a mean that ramps from 9 to 13 m/s over 10-50 s and holds,
+    plus IEC 61400-1 category A normal turbulence about it (Kaimal, hub height 67 m, 0.05 s
+    samples, seed 2016), as the rotor-effective wind of the 23.4 m rotor (:func:`rotor_effective`),
+    since one wind drives every section. It crosses rated power as the paper's case does.
     """
     base = ramp(9.0, 13.0, 10.0, 50.0, t_end)
-    turb = turbulence(11.0, t_end, seed=2016, hub_height=67.0, category="A")
+    turb = rotor_effective(turbulence(11.0, t_end, seed=2016, hub_height=67.0, category="A"), 23.4)
     speed = base(turb.time) + (turb.speed - np.mean(turb.speed))
     return WindSeries(turb.time, np.clip(speed, 0.0, None), "paper-variable (seed 2016)")
 
