@@ -1,0 +1,91 @@
+"""The complete turbine: presets, trim, IDAS runs, energy audit, abc against dq."""
+import numpy as np
+import pytest
+
+from wecs_ocp import wind
+from wecs_ocp.errors import ParameterError, SimulationError
+from wecs_ocp.linear.trim import steady_state
+from wecs_ocp.model.turbine import build_model, with_options
+from wecs_ocp.results import TimeSeries
+from wecs_ocp.scenarios import run, summary
+from wecs_ocp.simulate import SimulationOptions, energy_balance_error, simulate
+
+
+@pytest.fixture(scope="module")
+def dq(turbine):
+    return build_model(turbine, "dq")
+
+
+def test_presets_state_counts(turbine):
+    n = {p: build_model(turbine, p).dae.n_x for p in ("paper", "dq", "control")}
+    # paper = dq + the abc generator's rotor angle, three more flux and one grid phase and current
+    assert n["paper"] == n["dq"] + 5
+    assert n["control"] < 25
+    # per added section: 10 states on each of 3 blades, 8 on the tower (two beams, 2 flows + 2 deformations)
+    assert build_model(turbine, "dq", sections=6).dae.n_x == n["dq"] + 3 * (3 * 10 + 8)
+
+
+@pytest.mark.parametrize("preset, t_end", [("dq", 2.0), ("control", 2.0), ("paper", 0.1)])
+def test_every_preset_runs_with_a_closed_energy_balance(turbine, preset, t_end):
+    r = run(turbine, wind.step(10.0, 11.0, 0.05, t_end), preset=preset, dt=0.002 if preset == "paper" else 0.01)
+    assert r.series.meta["complete"]
+    assert energy_balance_error(r.series) < 1e-4
+    s = summary(r)
+    assert s["gear_ratio"] == pytest.approx(60.0, rel=2e-3)
+    assert 5.2 < s["rotor_speed_rad_s"] < 5.3
+
+
+def test_trim_balances_the_drivetrain(dq):
+    op = steady_state(dq, 13.0)
+    assert op.residual_norm < 1e-8
+    lss, hss = op.value(dq.signals["lss_torque"]), op.value(dq.signals["hss_torque"])
+    assert lss / hss == pytest.approx(60.0, rel=1e-9)     # steady: torque ratio of the teeth
+    p_e = op.value(dq.signals["electrical_power"])
+    p_shaft = hss * op.value(dq.signals["generator_speed"])
+    assert 0.95 * p_shaft < p_e < p_shaft                # generator losses only
+    assert op.value(dq.signals["slip"]) < 0              # generating
+
+
+def test_abc_and_dq_agree_at_steady_state(turbine, dq):
+    """The paper preset (abc generator) run from the steady state keeps the dq torque and power."""
+    op = steady_state(dq, 10.0)
+    paper = build_model(turbine, "paper", aero="algebraic")
+    op_abc = steady_state(build_model(turbine, "paper"), 10.0)
+    ins = {"wind": 10.0, "grid_voltage": 1.0, **{k: 0.0 for k in paper.pitch_inputs()}}
+    r = simulate(paper.dae, 0.1, op_abc.x, ins, dt=0.001, options=SimulationOptions(rtol=1e-7, atol=1e-7))
+    for key in ("lss_torque", "electrical_power"):
+        assert np.mean(r[paper.signals[key]]) == pytest.approx(op.value(dq.signals[key]), rel=5e-3)
+
+
+def test_algebraic_and_rootfinder_inflow_agree(turbine, dq):
+    """The BEM solved in its block and the inflow angles as DAE algebraics are the same model."""
+    op = steady_state(dq, 9.0)
+    ins = {"wind": wind.step(9.0, 10.0, 0.1, 0.6), "grid_voltage": 1.0, **{k: 0.0 for k in dq.pitch_inputs()}}
+    opts = SimulationOptions(rtol=1e-7, atol=1e-7, chunks=1)
+    a = simulate(dq.dae, 0.6, op.x, ins, dt=0.05, options=opts)
+    b = simulate(with_options(dq, aero="algebraic").dae, 0.6, op.x, ins, dt=0.05, options=opts)
+    for key in ("lss_torque", "electrical_power", "tower_top_fa"):
+        ya, yb = a[dq.signals[key]], b[dq.signals[key]]
+        assert np.max(np.abs(ya - yb)) < 1e-4 * np.max(np.abs(ya)) + 1e-9
+
+
+def test_dataset_round_trip(turbine, tmp_path):
+    r = run(turbine, wind.constant(8.0, 0.5), preset="control", dt=0.05)
+    back = TimeSeries.from_csv(r.series.save(tmp_path / "run.csv"))
+    assert back.names == r.series.names and np.array_equal(back.data, r.series.data)
+
+
+def test_absurd_wind_keeps_partial_results(turbine):
+    gust = wind.WindSeries(np.array([0.0, 1.0, 1.2, 3.0]), np.array([10.0, 10.0, 400.0, 400.0]), "absurd gust")
+    with pytest.raises(SimulationError, match="IDAS failed") as info:
+        run(turbine, gust, preset="dq", options=SimulationOptions(chunks=12))
+    partial = info.value.partial
+    assert partial is not None and 1.0 <= partial.t[-1] < 3.0
+    assert "derived.aero_power" in partial.names
+
+
+def test_bad_model_options(turbine):
+    with pytest.raises(ParameterError, match="unknown preset"):
+        build_model(turbine, "fast")
+    with pytest.raises(ParameterError, match="shear exponent"):
+        build_model(turbine, "dq", shear_exponent=-0.1)
