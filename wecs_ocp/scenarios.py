@@ -107,6 +107,26 @@ def derived(model: TurbineModel, s: TimeSeries) -> TimeSeries:
     return s.with_columns(cols)
 
 
+def energy_audit(model: TurbineModel, s: TimeSeries) -> dict[str, float]:
+    """Energy over the run (J): aerodynamic work in, electrical energy out (to the grid and its
+    load), pitch-drive work, dissipation, change of stored energy (kinetic, strain, magnetic) and
+    the centrifugal-stiffening exchange with the rotor speed. The external total and dissipation are
+    IDAS quadratures; the split of the external work is by the trapezoidal rule on the output grid."""
+    def work(p: np.ndarray) -> float:
+        return float(np.trapezoid(p, s.t))
+
+    pitch = sum(work(s[n]) for n in s.names if n.endswith(".p_source") and n.startswith("pitch"))
+    return {
+        "aero_work": work(s["derived.aero_power"]),
+        "electrical_out": -work(s["grid.p_source"]),
+        "pitch_drive_work": pitch,
+        "dissipated": float(s["energy.dissipated"][-1]),
+        "stored_change": float(s["energy.stored"][-1] - s["energy.stored"][0]),
+        "modulation": float(s["energy.modulation"][-1]),
+        "external_total": float(s["energy.external"][-1]),
+    }
+
+
 def _window(s: TimeSeries) -> tuple[float, float]:
     t_end = float(s.t[-1])
     if t_end >= PAPER_WINDOW[1]:
@@ -146,6 +166,7 @@ def summary(r: Run) -> dict[str, object]:
         "tower_top_deflection_max_m": peak("derived.tower_top_deflection"),
         "gearbox_vibration_max_m": peak(sig["gearbox_vibration"]),
         "energy_balance_rel_error": energy_balance_error(s),
+        "energy_audit_j": energy_audit(model, s),
         "wall_time_s": r.wall_time_s,
         "realtime_factor": float(s.t[-1] - s.t[0]) / r.wall_time_s,
     }

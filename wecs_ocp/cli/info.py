@@ -55,9 +55,20 @@ def turbine_summary(t: Turbine) -> dict[str, Any]:
     }
 
 
+def preset_sizes(t: Turbine) -> dict[str, dict[str, object]]:
+    """States, algebraic variables and inputs of each model preset (the simulation form)."""
+    from ..model.turbine import PRESETS, build_model
+    out: dict[str, dict[str, object]] = {}
+    for name, preset in PRESETS.items():
+        dae = build_model(t, name).dae
+        out[name] = {"n_states": dae.n_x, "n_inputs": dae.n_u, "description": preset.description}
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
     t = turbine_from(args)
     s = turbine_summary(t)
+    s["presets"] = preset_sizes(t)
     if args.json:
         emit_json(s)
         return 0
@@ -70,6 +81,9 @@ def run(args: argparse.Namespace) -> int:
     print(f"  grid               {s['grid_voltage_v']:.0f} V line-to-line, {s['grid_frequency_hz']:.0f} Hz")
     print(f"  tower              {len(t.tower.length)} sections, top mass {s['tower']['top_mass_kg'] / 1e3:.1f} t")
     print(f"  blade              {t.blade.n_sections} sections, mass {t.blade.total_mass:.0f} kg, airfoil {t.blade.airfoil}")
+    print("  model presets:")
+    for name, p in s["presets"].items():
+        print(f"    {name:<8} {p['n_states']:4d} states, {p['n_inputs']} inputs: {p['description']}")
     print(f"  assumptions ({len(t.assumptions)}), values filling the paper's gaps:")
     for a in t.assumptions:
         print(f"    - {a}")
