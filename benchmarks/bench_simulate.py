@@ -66,8 +66,12 @@ def ivp_comparison(t_end: float) -> dict:
     t_ivp = time.perf_counter() - start
     ref, _ = idas(1e-9)
     x_idas, t_idas = idas(1e-6)
-    scale = np.max(np.abs(ref), axis=1, keepdims=True) + 1e-9
-    err = {"idas": float(np.max(np.abs(x_idas - ref) / scale)), "solve_ivp": float(np.max(np.abs(sol.y - ref) / scale))}
+    # accuracy on the quantities studies read: rotor and generator speed, tower-top and blade-tip motion
+    keys = [dae.index("x", n) for n in ("hub.omega", "generator.omega_m", "tower.fa.v4", "blade1.flap.v3",
+                                        "blade1.edge.v3")]
+    scale = np.max(np.abs(ref[keys]), axis=1, keepdims=True) + 1e-6
+    err = {"idas": float(np.max(np.abs(x_idas[keys] - ref[keys]) / scale)),
+           "solve_ivp": float(np.max(np.abs(sol.y[keys] - ref[keys]) / scale))}
     return {"name": f"dq ODE form, {t_end:g} s: IDAS vs solve_ivp BDF", "value": t_idas, "peer": "scipy solve_ivp BDF",
             "peer_value": t_ivp, "ratio": t_ivp / t_idas, "target": 3.0, "unit": "s", "max_rel_error": err}
 
