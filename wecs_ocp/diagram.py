@@ -17,10 +17,8 @@ def model_graph(model: TurbineModel) -> nx.MultiDiGraph:
         g.add_node(name, kind="block")
     g.add_node("inputs", kind="inputs")
     comps = {c for c in model.dae.components}
-    for a, b in model.meta["bonds"]:
-        ca_, pa = a.split(".", 1)
-        cb, pb = b.split(".", 1)
-        g.add_edge(ca_, cb, kind="bond", label=f"{pa} / {pb}")
+    for (a, b), signals in zip(model.meta["bonds"], model.meta["bond_signals"], strict=True):
+        g.add_edge(a.split(".", 1)[0], b.split(".", 1)[0], kind="bond", label=signals)
     for src, dst in model.meta["links"]:
         s_comp = "inputs" if src.startswith("input:") else src.split(".", 1)[0]
         d_comp = dst.split(".", 1)[0]
@@ -55,6 +53,6 @@ def diagram_figure(model: TurbineModel) -> Figure:
     short = {k: (v[0] if len(v) == 1 else f"{v[0]} (+{len(v) - 1})") for k, v in bond_labels.items()}
     nx.draw_networkx_edge_labels(simple, pos, edge_labels=short, font_size=6, ax=ax)
     ax.set_title(f"{model.dae.name}: {len(model.meta['components'])} components, {len(model.meta['bonds'])} bonds "
-                 f"(solid, effort/flow port pairs), signal links dashed; {model.dae.n_x} states")
+                 f"(solid, labelled effort / flow), signal links dashed; {model.dae.n_x} states")
     ax.axis("off")
     return fig

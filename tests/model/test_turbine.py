@@ -89,3 +89,17 @@ def test_bad_model_options(turbine):
         build_model(turbine, "fast")
     with pytest.raises(ParameterError, match="shear exponent"):
         build_model(turbine, "dq", shear_exponent=-0.1)
+
+
+def test_shear_gives_each_blade_its_own_wind(turbine):
+    """Power-law shear: the blade pointing up sees more wind than the ones below the hub."""
+    from wecs_ocp.linear.trim import input_vector
+    model = build_model(turbine, "dq", shear_exponent=0.2)
+    op = steady_state(build_model(turbine, "dq"), 10.0)
+    u = input_vector(model, 10.0, 0.0)
+    y = np.array(model.dae.output_function(0.0, op.x, [], u, [])).ravel()
+    tip = [y[model.dae.index("y", f"windfield.b{b}.s3")] for b in (1, 2, 3)]
+    H, r = turbine.turbine.hub_height, turbine.blade.section_radius[2]
+    assert tip[0] == pytest.approx(10.0 * ((H + r) / H) ** 0.2, rel=1e-12)                  # psi = 0: up
+    assert tip[1] == pytest.approx(10.0 * ((H + r * np.cos(2 * np.pi / 3)) / H) ** 0.2, rel=1e-12)
+    assert tip[1] == pytest.approx(tip[2], rel=1e-12)

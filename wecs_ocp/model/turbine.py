@@ -296,8 +296,18 @@ def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = 
     return TurbineModel(turbine=turbine, preset=pre, dae=dae, blade=blade, pitch_input=pitch_input,
                         shear_exponent=shear_exponent, signals=signals, aero=aero,
                         meta={"sections": sections, "bonds": [(b.a, b.b) for b in bonds],
+                              "bond_signals": [_bond_signals(comps, b) for b in bonds],
                               "links": [(k.source, k.target) for k in links],
                               "components": [c.name for c in comps], "blocks": [b.name for b in blocks]})
+
+
+def _bond_signals(comps: list[Component], bond: Bond) -> str:
+    """'effort / flow' of a bond, named by the first port's signals, with units."""
+    name, port = bond.a.split(".", 1)
+    comp = next(c for c in comps if c.name == name)
+    p = comp.port(port)
+    units = {s.name: s.unit for s in (*comp.inputs, *comp.outputs)}
+    return f"{p.effort} [{units[p.effort]}] / {p.flow} [{units[p.flow]}]"
 
 
 def with_options(model: TurbineModel, **changes: object) -> TurbineModel:
