@@ -20,11 +20,12 @@ from wecs_ocp.model.drivetrain.testbench import (
     dq_to_abc,
     drivetrain_on_grid,
     generator_on_grid,
-    simulate,
     steady_state,
     torque_slip_curve,
 )
 from wecs_ocp.parameters import load_turbine, with_changes
+from wecs_ocp.results import TimeSeries
+from wecs_ocp.simulate import SimulationOptions, simulate
 
 
 @pytest.fixture(scope="module")
@@ -106,27 +107,24 @@ def test_abc_curve_agrees_with_dq(turbine):
     np.testing.assert_allclose(a["stator_current_a"], d["stator_current_a"], rtol=1e-9)
 
 
-def _step(turbine, frame: str, t: np.ndarray) -> dict[str, np.ndarray]:
-    """Steady at 1 kN m driving torque, then a step to 2.4 kN m at t = 0 (IDAS, one call)."""
+def _step(turbine, frame: str) -> TimeSeries:
+    """Steady at 1 kN m driving torque, then a step to 2.4 kN m at t = 0; 3 s on a 0.5 ms grid (IDAS, one call)."""
     dq = generator_on_grid(turbine, "dq")
     x0, u0 = steady_state(dq, turbine, -0.0004, "generator.torque_shaft")
-    u1 = u0.copy()
-    u1[dq.input_index("generator.torque_shaft")] = 2400.0
+    inputs = dict(zip(dq.input_names, u0, strict=True)) | {"generator.torque_shaft": 2400.0}
     bench = dq if frame == "dq" else generator_on_grid(turbine, "abc")
     x = x0 if frame == "dq" else dq_to_abc(dq.state_names, bench.state_names, x0, turbine, phase=0.3, theta_m=1.1)
-    return simulate(bench, x, t, u1, outputs=["generator.torque_e", "generator.power_e", "generator.speed",
-                                              "generator.stator_current_rms"], rtol=1e-9, atol=1e-9)
+    return simulate(bench, 3.0, x, inputs, dt=5e-4, options=SimulationOptions(rtol=1e-9, atol=1e-9, chunks=1))
 
 
 def test_abc_and_dq_agree_after_a_torque_step(turbine):
-    t = np.linspace(0.0, 3.0, 6001)
-    a, d = _step(turbine, "abc", t), _step(turbine, "dq", t)
+    a, d = _step(turbine, "abc"), _step(turbine, "dq")
     for key in ("generator.torque_e", "generator.stator_current_rms"):
         scale = np.abs(d[key]).max()
         assert np.abs(a[key] - d[key]).max() <= 0.01 * scale  # transient envelope within 1 %
     assert np.abs(a["generator.speed"] - d["generator.speed"]).max() <= 1e-3 * synchronous_speed(turbine)
     # steady torque and power after the transient: within 0.1 % of each other and of the dq fixed point
-    end = t > 2.8
+    end = d.t > 2.8
     for key in ("generator.torque_e", "generator.power_e"):
         assert np.mean(a[key][end]) == pytest.approx(np.mean(d[key][end]), rel=1e-3)
     assert np.mean(a["generator.torque_e"][end]) == pytest.approx(-2400.0, rel=1e-3)
@@ -154,11 +152,11 @@ def test_power_balance_of_the_assembled_bench(turbine, frame):
     """Rotor, drivetrain, generator and grid bonded: dH/dt = source power (aero + grid) - dissipation."""
     t = with_changes(turbine, grid={"series_resistance": 1e-3, "series_inductance": 3e-5})
     b = drivetrain_on_grid(t, frame)
-    f = ca.Function("f", [b.x, b.u], [ca.mtimes(ca.jacobian(b.energy, b.x), b.ode), b.source_power, b.dissipation])
     rng = np.random.default_rng(4)
     for _ in range(10):
-        x = rng.normal(size=b.x.shape[0]) * np.where([".delta_" in n for n in b.state_names], 1e-6, 1.0)
-        dH, src, diss = (float(v) for v in f(x, rng.normal(size=b.u.shape[0]) * [1e5, 1.0]))
+        x = rng.normal(size=b.n_x) * np.where([".delta_" in n for n in b.state_names], 1e-6, 1.0)
+        _, diss, src, dH, mod = (float(v) for v in b.energy_function(0.0, x, [], rng.normal(size=b.n_u) * [1e5, 1.0], []))
+        assert mod == 0.0
         assert abs(dH - (src - diss)) <= 1e-9 * max(abs(dH), abs(src), abs(diss))
 
 
@@ -169,7 +167,8 @@ def test_series_impedance_obeys_the_phasor_network(turbine):
     b = generator_on_grid(t, "dq")
     x, u = steady_state(b, t, -0.001, "generator.torque_shaft")
     names = ["grid.v_td", "grid.v_tq", "generator.i_d", "generator.i_q"]
-    vd, vq, idd, iq = np.array(b.evaluator(names)(x, u)).ravel()
+    y = np.array(b.output_function(0.0, x, [], u, [])).ravel()
+    vd, vq, idd, iq = (y[b.index("y", n)] for n in names)
     w = 2 * np.pi * t.grid.frequency
     V_t, I_gen = vd + 1j * vq, idd + 1j * iq
     I_line = I_gen + V_t / t.grid.load_resistance + V_t / (1j * w * t.grid.load_inductance)

@@ -45,8 +45,9 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..parameters import Turbine
+from ..simulate import SimulationOptions, simulate
+from .assembly import Link, assemble
 from .component import Component, Port, Signal, make_component
-from .drivetrain.testbench import integrate
 
 #: Time constant of the drive's current-limiting loop (s).
 CURRENT_LOOP_TIME_CONSTANT = 1e-3
@@ -208,27 +209,23 @@ def pitch_step_response(turbine: Turbine, *, kind: str, step: float, t_end: floa
     if not (t_end > 0 and n_points >= 2):
         raise ParameterError(f"pitch_step_response: need t_end > 0 and n_points >= 2, got {t_end}, {n_points}")
     pp = turbine.pitch
-    servo = pitch_servo(turbine)
-    target = ca.SX.sym("target")
+    parts = [pitch_servo(turbine)]
+    links = [Link("input:load_torque", "pitch.torque_blade")]
     if kind == "voltage":
-        x, v_cmd = servo.x, target
+        links.append(Link("input:command", "pitch.voltage"))
         x0 = np.array([0.0, 0.0, pitch0])
-        ode_extra: list[ca.SX] = []
     else:
-        ctl = pitch_controller(turbine)
-        x = ca.vertcat(servo.x, ctl.x)
-        ctl_u = ca.vertcat(target, servo.x[2], servo.x[1])
-        v_cmd = ca.substitute(ctl.y[0], ctl.u, ctl_u)
-        ode_extra = [ca.substitute(ctl.ode, ctl.u, ctl_u)]
+        parts.append(pitch_controller(turbine))
+        links += [Link("input:command", "pitch_control.pitch_ref"), Link("pitch.pitch", "pitch_control.pitch"),
+                  Link("pitch.rate", "pitch_control.pitch_rate"), Link("pitch_control.voltage", "pitch.voltage")]
         # steady hold at pitch0: the motor current balances the load, the integrator carries R i
         i_hold = -load_torque / (pp.gear_ratio * pp.motor_constant)
         x0 = np.array([i_hold, 0.0, pitch0, pp.armature_resistance * i_hold])
-    servo_u = ca.vertcat(v_cmd, load_torque)
-    ode = ca.vertcat(ca.substitute(servo.ode, servo.u, servo_u), *ode_extra)
-    names = ["pitch", "rate", "current", "voltage_applied", "motor_speed"]
-    y = ca.substitute(ca.vertcat(*[servo.y[servo.index("y", n)] for n in names]), servo.u, servo_u)
+    inputs = [Signal("command", "V" if kind == "voltage" else "rad", "voltage command or pitch reference"),
+              Signal("load_torque", "N*m", "torque ON the servo output towards feather")]
+    dae = assemble(f"pitch_{kind}_step", parts, links=links, inputs=inputs)
     value = step if kind == "voltage" else pitch0 + step
-    t = np.linspace(0.0, t_end, n_points)
-    X = integrate(x, target, ode, x0, t, np.array([value]), rtol=1e-8, atol=1e-10, label=f"pitch {kind} step")
-    Y = np.array(ca.Function("y", [x, target], [y]).map(n_points)(X, value))
-    return {"t": t, "pitch": Y[0], "pitch_rate": Y[1], "current": Y[2], "voltage": Y[3], "motor_speed": Y[4]}
+    r = simulate(dae, t_end, x0, {"command": value, "load_torque": load_torque}, dt=t_end / (n_points - 1),
+                 options=SimulationOptions(rtol=1e-8, atol=1e-10, chunks=1))
+    return {"t": r.t, "pitch": r["pitch.pitch"], "pitch_rate": r["pitch.rate"], "current": r["pitch.current"],
+            "voltage": r["pitch.voltage_applied"], "motor_speed": r["pitch.motor_speed"]}

@@ -9,7 +9,7 @@ Factories (each returns a :class:`~wecs_ocp.model.component.Component`):
 * :func:`grid` -- stiff source, shunt RL load, optional series impedance; ports ``a, b, c`` or
   ``d, q`` (take the current, give the effort ``-v_terminal``).
 
-:func:`drivetrain_modes` gives the torsional modes; :mod:`.testbench` holds the local assembly.
+:func:`drivetrain_modes` gives the torsional modes; :mod:`.testbench` builds the local benches (small DAEs).
 """
 from .gearbox import base_radii, drivetrain, rigid_gearbox, teeth_ratio
 from .generator import PHASE_AXES, induction_generator, park

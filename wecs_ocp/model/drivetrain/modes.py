@@ -24,11 +24,11 @@ planets swing against each other, "gearbox planets out of phase (a|b|...)".
 """
 from __future__ import annotations
 
-import casadi as ca
 import numpy as np
 
 from ...parameters import Turbine
 from ..modes import ModalResult, ordinal
+from .gearbox import drivetrain
 from .testbench import drivetrain_on_grid, steady_state
 
 _LINE = {"main_shaft": "main shaft", "sun_planet": "sun-planet meshes", "stage1_shaft": "stage-1 shaft",
@@ -61,16 +61,15 @@ def drivetrain_modes(turbine: Turbine, *, slip: float = -0.001, flexible: bool =
     """
     bench = drivetrain_on_grid(turbine, "dq", flexible=flexible)
     x0, u0 = steady_state(bench, turbine, slip, "rotor.torque_aero")
-    A = np.array(ca.Function("A", [bench.x, bench.u], [ca.jacobian(bench.ode, bench.x)])(x0, u0))
+    A = np.array(bench.function.factory("A", ["t", "x", "z", "u", "p"], ["jac:ode:x"])(0.0, x0, [], u0, []))
     lam, V = np.linalg.eig(A)
     P = np.abs(V * np.linalg.inv(V).T)
     P /= P.sum(axis=0)
     names = bench.state_names
     part = {key: np.array([n.startswith(key) for n in names]) for key in
             ("grid.", "generator.", "generator.psi_ds", "generator.psi_qs")}
-    dt = bench.components[1]
-    n_before = bench.components[0].x.shape[0]
-    dt_slice = slice(n_before, n_before + dt.x.shape[0])
+    dt = drivetrain(turbine, flexible=flexible)  # the bench's drivetrain, for its springs
+    dt_rows = [bench.index("x", n) for n in dt.state_names]
     springs = list(dt.meta["springs"])
     K = np.array([dt.meta["springs"][s][0] for s in springs])
     deflect = dt.meta["deflections"]
@@ -87,7 +86,7 @@ def drivetrain_modes(turbine: Turbine, *, slip: float = -0.001, flexible: bool =
         if pk[part["generator."]].sum() > 0.5:
             rows.append((freq, zeta, "generator", "generator electromechanical"))
             continue
-        d = np.array(deflect(V[dt_slice, k].real)).ravel() + 1j * np.array(deflect(V[dt_slice, k].imag)).ravel()
+        d = np.array(deflect(V[dt_rows, k].real)).ravel() + 1j * np.array(deflect(V[dt_rows, k].imag)).ravel()
         strain: dict[str, float] = {}
         for s, e in zip(springs, K * np.abs(d) ** 2, strict=True):
             strain[_group(s)] = strain.get(_group(s), 0.0) + float(e)
@@ -114,7 +113,7 @@ def drivetrain_modes(turbine: Turbine, *, slip: float = -0.001, flexible: bool =
             label = f"{label} ({chr(ord('a') + n_planet)})"
             n_planet += 1
         out_names.append(label)
-    rotor_speed = float(x0[bench.state_index("rotor.omega")])
+    rotor_speed = float(x0[bench.index("x", "rotor.omega")])
     return ModalResult(component="drivetrain", sections=None, rotor_speed_rpm=rotor_speed * 30.0 / np.pi,
                        frequencies_hz=np.array([r[0] for r in rows]), damping_ratios=np.array([r[1] for r in rows]),
                        names=tuple(out_names))
