@@ -4,34 +4,76 @@ The rotor azimuth (and, in the abc frame, the rotor angle and the grid phase) ar
 coordinates: their rates are free, every other state derivative is zero. With uniform inflow
 and an isotropic rotor every blade then has the same state, so the multi-blade collective
 states are constant and the cyclic ones zero: the steady state is an equilibrium of the DAE
-at any azimuth (azimuth 0 is used).
+at any azimuth (azimuth 0 is used). With wind shear the inflow is periodic and there is no
+equilibrium; :func:`periodic_steady_state` finds the periodic one by shooting.
 
 The abc model has no fixed point (its currents are 50 Hz waves); its operating point is the
 dq twin's mapped to the abc states at grid phase 0 (:func:`dq_to_abc`).
 
+Settings (:func:`steady_state`):
+
+- a collective pitch angle: the ``pitch_ref`` inputs (``pitch_input="angle"``) or, with the
+  motor voltages as inputs (``"voltage"``), the pitch states held and the voltages solved for;
+- a power target (``power=`` W): the collective pitch is an unknown and the electrical power
+  an equation; :func:`operating_point` schedules it (pitch 0 below rated, rated power above);
+- a prescribed rotor speed (``rotor_speed=`` rad/s): the generator decoupled, see below.
+
 Newton's method with exact CasADi Jacobians and a backtracking line search, from a guess built
 by the subsystems: the generator and drivetrain at a slip of -0.1 % (their own steady state),
-the blades turning rigidly.
+the blades turning rigidly. Above rated the pitch is first marched towards feather with fixed-pitch trims (warm started,
+steps of 0.5 to 6 degrees by a secant estimate) until the power falls below the target, so
+that the joint solve starts next to the feather-side root.
+
+Prescribed rotor speed (the Campbell sweep over rotor speed, "generator decoupled"): the hub
+speed is fixed, the hub's own equation and the drivetrain, generator and grid states are left
+out of the solve (they only act on the structure through the hub speed); the result holds the
+rotor, tower and pitch servos in equilibrium at that speed.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+import re
+import weakref
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
+import scipy.sparse as sps
+import scipy.sparse.linalg as spla
 
-from ..errors import TrimError
+from ..errors import ParameterError, TrimError
 from ..model.drivetrain.testbench import dq_to_abc, drivetrain_on_grid
 from ..model.drivetrain.testbench import steady_state as bench_steady_state
 from ..model.turbine import TurbineModel, build_model
 
 CYCLIC = (".psi", "generator.theta_m", "grid.phase")
+#: States of the parts the prescribed-speed trim decouples (drivetrain, generator, grid).
+DECOUPLED = ("drivetrain.", "generator.", "grid.")
+#: Weight of the power equation in the residual norm (1/W): 1e-9 scaled is 1 mW.
+POWER_SCALE = 1e-6
+#: Residual of the intermediate fixed-pitch trims of the pitch march (the final solve is tight).
+MARCH_TOL = 1e-6
+_PITCH_STATE = re.compile(r"^pitch\d*\.pitch$")
+
+
+class TrimFailure(TrimError):
+    """A trim that did not converge: ``status`` (solver status text) and ``residuals``
+    (the largest scaled residuals, name -> value)."""
+
+    def __init__(self, message: str, status: str, residuals: dict[str, float]) -> None:
+        super().__init__(message)
+        self.status = status
+        self.residuals = residuals
 
 
 @dataclass(frozen=True)
 class OperatingPoint:
     """A steady operating point: wind (m/s), collective pitch (rad), state x, algebraic z and
-    input u vectors of ``model.dae``, and the largest state-derivative residual (SI units)."""
+    input u vectors of ``model.dae``, and the largest state-derivative residual (SI units).
+
+    ``power_target`` (W) is set when the pitch was solved for a power; ``rotor_speed`` (rad/s)
+    when the rotor speed was prescribed (generator decoupled); ``iterations`` counts Newton steps.
+    """
 
     model: TurbineModel
     wind: float
@@ -40,6 +82,10 @@ class OperatingPoint:
     z: np.ndarray
     u: np.ndarray
     residual_norm: float
+    power_target: float | None = None
+    rotor_speed: float | None = None
+    iterations: int = 0
+    meta: dict[str, object] = field(default_factory=dict)
 
     def value(self, name: str) -> float:
         """A state, input or output of the model at this point, by name."""
@@ -48,11 +94,53 @@ class OperatingPoint:
             return float(self.x[dae.index("x", name)])
         if name in dae._lookup["u"]:
             return float(self.u[dae.index("u", name)])
-        y = np.array(dae.output_function(0.0, self.x, self.z, self.u, [])).ravel()
-        return float(y[dae.index("y", name)])
+        return float(self.outputs()[dae.index("y", name)])
+
+    def outputs(self) -> np.ndarray:
+        """Every DAE output at this point (SI, ``model.dae.output_names``)."""
+        dae = self.model.dae
+        return np.array(dae.output_function(0.0, self.x, self.z, self.u, [])).ravel()
+
+    def summary(self) -> dict[str, object]:
+        """The scalar quantities of ``wecs-ocp trim`` (SI, angles in degrees where named so).
+
+        Keys: wind_m_s, rotor_speed_rad_s, generator_speed_rad_s, slip, pitch_deg, lss_torque_nm,
+        hss_torque_nm, aero_power_w, electrical_power_w, thrust_n, cp, tsr, axial_induction (per
+        section of blade 1), residual_norm.
+        """
+        model, dae = self.model, self.model.dae
+        y = self.outputs()
+        sig = model.signals
+
+        def out(name: str) -> float:
+            return float(y[dae.index("y", name)])
+
+        t = model.turbine
+        omega = out(sig["rotor_speed"])
+        aero, thrust = 0.0, 0.0
+        for b in range(1, model.n_blades + 1):
+            ft = np.array([out(n) for n in model.section_names(b, "f_tangential")])
+            vt = np.array([out(n) for n in model.section_names(b, "v_tangential")])
+            fa = np.array([out(n) for n in model.section_names(b, "f_axial")])
+            aero += float(ft @ vt)
+            thrust += float(fa.sum())
+        v = self.wind
+        area = np.pi * t.rotor_radius**2
+        q = 0.5 * t.environment.air_density * area
+        return {
+            "wind_m_s": v, "rotor_speed_rad_s": omega, "generator_speed_rad_s": out(sig["generator_speed"]),
+            "slip": out(sig["slip"]), "pitch_deg": float(np.degrees(self.pitch)),
+            "lss_torque_nm": out(sig["lss_torque"]), "hss_torque_nm": out(sig["hss_torque"]),
+            "aero_power_w": aero, "electrical_power_w": out(sig["electrical_power"]), "thrust_n": thrust,
+            "cp": aero / (q * v**3), "tsr": omega * t.rotor_radius / v,
+            "axial_induction": [out(n) for n in model.section_names(1, "a")],
+            "residual_norm": self.residual_norm,
+        }
 
 
 def input_vector(model: TurbineModel, wind: float, pitch: float, grid_voltage: float = 1.0) -> np.ndarray:
+    """The DAE input vector: ``wind`` (m/s), every pitch reference at ``pitch`` (rad) when the
+    servos take angles (voltages 0 otherwise), ``grid_voltage`` (per unit)."""
     dae = model.dae
     u = np.zeros(dae.n_u)
     u[dae.index("u", "wind")] = wind
@@ -64,11 +152,18 @@ def input_vector(model: TurbineModel, wind: float, pitch: float, grid_voltage: f
 
 
 def cyclic_states(model: TurbineModel) -> list[int]:
+    """Positions of the cyclic states (azimuths, rotor angle, grid phase)."""
     return [i for i, n in enumerate(model.dae.state_names) if n.endswith(CYCLIC[0]) or n in CYCLIC[1:]]
 
 
-def initial_guess(model: TurbineModel, pitch: float, slip: float = -0.001) -> np.ndarray:
-    """Subsystem guess: drivetrain + generator + grid at ``slip``, blades turning rigidly."""
+def pitch_states(model: TurbineModel) -> list[int]:
+    """Positions of the pitch-angle states of the servos."""
+    return [i for i, n in enumerate(model.dae.state_names) if _PITCH_STATE.match(n)]
+
+
+def initial_guess(model: TurbineModel, pitch: float, slip: float = -0.001, rotor_speed: float | None = None) -> np.ndarray:
+    """Subsystem guess: drivetrain + generator + grid at ``slip``, blades turning rigidly (at
+    ``rotor_speed`` (rad/s) when given, else the rotor speed of that slip)."""
     t = model.turbine
     dae = model.dae
     bench = drivetrain_on_grid(t, "dq", flexible=model.preset.flexible_gearbox)
@@ -78,7 +173,7 @@ def initial_guess(model: TurbineModel, pitch: float, slip: float = -0.001) -> np
     for i, name in enumerate(dae.state_names):
         if name in values and not name.startswith("rotor."):
             x[i] = values[name]
-    omega = values["rotor.omega"]
+    omega = values["rotor.omega"] if rotor_speed is None else rotor_speed
     x[dae.index("x", model.signals["rotor_speed"])] = omega
     if model.preset.flexible_rotor:
         radius = model.blade.section_radius
@@ -86,65 +181,376 @@ def initial_guess(model: TurbineModel, pitch: float, slip: float = -0.001) -> np
             for i, r in enumerate(radius, start=1):
                 x[dae.index("x", f"blade{b}.edge.v{i}")] = omega * r
                 x[dae.index("x", f"blade{b}.edge.w{i}")] = omega
-    for name in dae.state_names:
-        if name.endswith(".pitch") and name.count(".") == 1:
-            x[dae.index("x", name)] = pitch
+    for i in pitch_states(model):
+        x[i] = pitch
     return x
 
 
-def steady_state(model: TurbineModel, wind: float, pitch: float = 0.0, *, tol: float = 1e-9,
-                 max_iter: int = 50) -> OperatingPoint:
-    """The steady operating point at hub-height ``wind`` (m/s) and collective ``pitch`` (rad).
+@dataclass(frozen=True, eq=False)
+class _Problem:
+    """The residual of one kind of trim as CasADi Functions of the unknowns."""
+
+    free: np.ndarray          # state positions solved for
+    rows: np.ndarray          # state-derivative rows that must vanish
+    u_free: np.ndarray        # input positions solved for (pitch voltages)
+    residual: ca.Function     # (v, beta, x_fix, u_fix) -> (r, dr/dv)
+    power: ca.Function | None  # (w, x_fix, u_fix, P) -> (r, dr/dw), w = [v; beta]
+    names: list[str]
+    pitch_in_v: np.ndarray    # 1 where an unknown is a pitch-angle state (a pitch change moves it along)
+
+
+_CACHE: weakref.WeakKeyDictionary[TurbineModel, dict[bool, _Problem]] = weakref.WeakKeyDictionary()
+
+
+def _problem(model: TurbineModel, prescribed_speed: bool) -> _Problem:
+    cache = _CACHE.setdefault(model, {})
+    if prescribed_speed in cache:
+        return cache[prescribed_speed]
+    dae = model.dae
+    names = dae.state_names
+    cyc = set(cyclic_states(model))
+    pitch_x = pitch_states(model)
+    held = set(cyc)
+    if prescribed_speed:
+        held |= {dae.index("x", model.signals["rotor_speed"])}
+        held |= {i for i, n in enumerate(names) if n.startswith(DECOUPLED)}
+    rows = np.array([i for i in range(dae.n_x) if i not in held], dtype=int)
+    if model.pitch_input == "voltage":
+        held_x = held | set(pitch_x)
+        u_free = np.array([dae.index("u", n) for n in model.pitch_inputs()], dtype=int)
+        pitch_u: list[int] = []
+    else:
+        held_x = held
+        u_free = np.zeros(0, dtype=int)
+        pitch_u = [dae.index("u", n) for n in model.pitch_inputs()]
+    free = np.array([i for i in range(dae.n_x) if i not in held_x], dtype=int)
+
+    n_xu = len(free) + len(u_free)
+    n_v = n_xu + dae.n_z
+    v = ca.MX.sym("v", n_v)
+    beta = ca.MX.sym("beta")
+    x_fix, u_fix = ca.MX.sym("x_fix", dae.n_x), ca.MX.sym("u_fix", dae.n_u)
+    Sx = ca.DM(ca.Sparsity.triplet(dae.n_x, n_v, free.tolist(), list(range(len(free)))), 1.0)
+    Su = ca.DM(ca.Sparsity.triplet(dae.n_u, n_v, u_free.tolist(), list(range(len(free), n_xu))), 1.0)
+    ex = np.zeros(dae.n_x)
+    ex[pitch_x if model.pitch_input == "voltage" else []] = 1.0
+    eu = np.zeros(dae.n_u)
+    eu[pitch_u] = 1.0
+    x = x_fix + ca.mtimes(Sx, v) + ca.DM(ex) * beta
+    u = u_fix + ca.mtimes(Su, v) + ca.DM(eu) * beta
+    z = v[n_xu:]
+    f = dae.function(0.0, x, z, u, ca.MX(0, 1))
+    ode = ca.vertcat(f[0][rows.tolist()], f[1])
+    residual = ca.Function("trim_residual", [v, beta, x_fix, u_fix], [ode, ca.jacobian(ode, v)])
+    power = None
+    if "electrical_power" in model.signals:
+        P = ca.MX.sym("P")
+        y = dae.output_function(0.0, x, z, u, ca.MX(0, 1))[dae.index("y", model.signals["electrical_power"])]
+        r = ca.vertcat(ode, POWER_SCALE * (y - P))
+        w = ca.vertcat(v, beta)
+        power = ca.Function("trim_power", [v, beta, x_fix, u_fix, P], [r, ca.jacobian(r, w)])
+    unknown_names = [names[i] for i in free] + [dae.input_names[i] for i in u_free] + dae.algebraic_names
+    pitch_in_v = np.zeros(n_v)
+    pitch_in_v[[k for k, i in enumerate(free) if i in pitch_x]] = 1.0
+    prob = _Problem(free=free, rows=rows, u_free=u_free, residual=residual, power=power, names=unknown_names,
+                    pitch_in_v=pitch_in_v)
+    cache[prescribed_speed] = prob
+    return prob
+
+
+def _sparse(J: ca.DM) -> sps.csc_matrix:
+    """A CasADi sparse matrix as scipy CSC (the Newton steps use a sparse LU: no dense BLAS)."""
+    return sps.csc_matrix(J.sparse())
+
+
+def _solve(J: sps.csc_matrix, b: np.ndarray) -> np.ndarray:
+    """J^-1 b by sparse LU, least squares where J is singular."""
+    try:
+        step = spla.splu(J).solve(b)
+    except RuntimeError:   # exactly singular
+        step = spla.lsqr(J, b)[0]
+    return step if np.all(np.isfinite(step)) else spla.lsqr(J, b)[0]
+
+
+def _newton(fun: Callable[[np.ndarray], tuple[np.ndarray, sps.csc_matrix]], w0: np.ndarray, tol: float,
+            max_iter: int) -> tuple[np.ndarray, np.ndarray, int, str]:
+    """Damped Newton on r(w) = 0 (max-norm); returns (w, r, iterations, status)."""
+    w = w0.copy()
+    r, J = fun(w)
+    status = "maximum iterations reached"
+    for k in range(max_iter + 1):
+        norm = float(np.max(np.abs(r))) if r.size else 0.0
+        if not np.isfinite(norm):
+            return w, r, k, "residual not finite at the initial guess"
+        if norm < tol:
+            return w, r, k, "converged"
+        if k == max_iter:
+            break
+        step = _solve(J, -r)
+        alpha = 1.0
+        while True:
+            trial = w + alpha * step
+            r_trial, J_trial = fun(trial)
+            n_trial = float(np.max(np.abs(r_trial)))
+            if np.isfinite(n_trial) and n_trial < (1 - 1e-4 * alpha) * norm:
+                break
+            alpha *= 0.5
+            if alpha < 1e-4:
+                return w, r, k, f"line search failed (step {alpha:.1e}, residual {norm:.3g})"
+        w, r, J = trial, r_trial, J_trial
+    return w, r, max_iter, status
+
+
+def _fail(model: TurbineModel, what: str, status: str, r: np.ndarray, names: list[str]) -> TrimFailure:
+    worst = np.argsort(-np.abs(r))[:5]
+    residuals = {names[i]: float(r[i]) for i in worst}
+    listed = ", ".join(f"{n} ({v:.3g})" for n, v in residuals.items())
+    return TrimFailure(f"{model.dae.name}: no steady state found {what}: Newton stopped ({status}) at residual "
+                       f"{np.max(np.abs(r)):.3g}; largest residuals: {listed}. Try a pitch or wind closer to a "
+                       "converged point, or operating_point() for the scheduled pitch", status, residuals)
+
+
+def steady_state(model: TurbineModel, wind: float, pitch: float = 0.0, *, power: float | None = None,
+                 rotor_speed: float | None = None, tol: float = 1e-9, max_iter: int = 50,
+                 guess: OperatingPoint | None = None) -> OperatingPoint:
+    """The steady operating point at hub-height ``wind`` (m/s).
+
+    Parameters
+    ----------
+    model : TurbineModel
+        Any preset; the abc preset is trimmed on its dq twin and mapped.
+    wind : float (m/s)
+        Hub-height wind, > 0 (the BEM needs an axial inflow; use a small value, e.g. 0.01 m/s,
+        for "no wind").
+    pitch : float (rad)
+        Collective pitch; with ``power`` the first guess of the pitch.
+    power : float (W), optional
+        Electrical power target: the collective pitch is solved for (towards feather).
+    rotor_speed : float (rad/s), optional
+        Prescribed rotor speed with the generator decoupled (see the module docstring).
+    tol : float
+        Newton stops when the largest state-derivative residual (SI) is below it.
+    guess : OperatingPoint, optional
+        A nearby operating point of the same model to start from (sweeps).
+
+    Raises
+    ------
+    ParameterError
+        Wind not positive, or a power target together with a prescribed rotor speed.
+    TrimError
+        (:class:`TrimFailure`) Newton did not converge; the message and ``.residuals`` give the
+        largest residuals by name, ``.status`` the solver status.
+    """
+    if not (np.isfinite(wind) and wind > 0):
+        raise ParameterError(f"trim: wind must be > 0 m/s (the BEM needs an axial inflow), got {wind}; "
+                             "use a small value such as 0.01 m/s for still air")
+    if power is not None and rotor_speed is not None:
+        raise ParameterError("trim: give a power target or a prescribed rotor speed, not both")
+    if model.preset.frame == "abc":
+        twin = build_model(model.turbine, "dq", sections=model.blade.n_sections, pitch_input=model.pitch_input,
+                           shear_exponent=model.shear_exponent)
+        op = steady_state(twin, wind, pitch, power=power, rotor_speed=rotor_speed, tol=tol, max_iter=max_iter)
+        x = dq_to_abc(twin.dae.state_names, model.dae.state_names, op.x, model.turbine)
+        u = input_vector(model, wind, op.pitch)
+        u[[model.dae.index("u", n) for n in model.dae.input_names]] = op.u
+        return OperatingPoint(model, wind, op.pitch, x, op.z, u, op.residual_norm, power, rotor_speed, op.iterations)
+    prob = _problem(model, rotor_speed is not None)
+    dae = model.dae
+    if guess is not None and guess.model is model:
+        x_fix = guess.x.copy()
+        u_fix = guess.u.copy()
+        u_fix[dae.index("u", "wind")] = wind
+        beta = guess.pitch if power is not None else pitch
+    else:
+        x_fix = initial_guess(model, pitch, rotor_speed=rotor_speed)
+        u_fix = input_vector(model, wind, pitch)
+        beta = pitch
+    if rotor_speed is not None:
+        x_fix[dae.index("x", model.signals["rotor_speed"])] = rotor_speed
+        if model.preset.flexible_rotor and guess is None:
+            x_fix[[i for i, n in enumerate(dae.state_names) if re.match(r"blade\d+\.edge\.w\d+$", n)]] = rotor_speed
+    z0 = guess.z if guess is not None and guess.model is model else _algebraic_guess(model, x_fix, u_fix)
+    v0 = np.concatenate([x_fix[prob.free], u_fix[prob.u_free], z0])
+    if guess is not None and power is None:   # the servos' pitch states move with the new pitch
+        v0 += (pitch - guess.pitch) * prob.pitch_in_v
+    x_fix[prob.free] = 0.0
+    u_fix[prob.u_free] = 0.0
+    pitch_u = [dae.index("u", n) for n in model.pitch_inputs()] if model.pitch_input == "angle" else []
+    u_fix[pitch_u] = 0.0
+    x_fix[pitch_states(model) if model.pitch_input == "voltage" else []] = 0.0
+    names = [dae.state_names[i] for i in prob.rows] + [f"0 = alg({n})" for n in dae.algebraic_names]
+
+    def fixed(b: float) -> Callable[[np.ndarray], tuple[np.ndarray, sps.csc_matrix]]:
+        def fun(v: np.ndarray) -> tuple[np.ndarray, sps.csc_matrix]:
+            r, J = prob.residual(v, b, x_fix, u_fix)
+            return np.array(r).ravel(), _sparse(J)
+        return fun
+
+    what = f"at {wind:g} m/s, pitch {np.degrees(beta):.2f} deg"
+    v, r, its, status = _newton(fixed(beta), v0, tol, max_iter)
+    if status != "converged":
+        raise _fail(model, what, status, r, names)
+    if power is not None:
+        v, beta, r, n2, status = _power_trim(model, prob, v, beta, x_fix, u_fix, power, tol, max_iter)
+        its += n2
+        if status != "converged":
+            raise _fail(model, f"at {wind:g} m/s for {power / 1e3:.1f} kW", status, r, names + ["electrical power"])
+    x = x_fix.copy()
+    u = u_fix.copy()
+    n_x = len(prob.free)
+    x[prob.free] = v[:n_x]
+    u[prob.u_free] = v[n_x:n_x + len(prob.u_free)]
+    z = v[n_x + len(prob.u_free):]
+    u[pitch_u] = beta
+    x[pitch_states(model) if model.pitch_input == "voltage" else []] = beta
+    f = dae.function(0.0, x, z, u, [])
+    res = np.concatenate([np.array(f[0]).ravel()[prob.rows], np.array(f[1]).ravel()])
+    return OperatingPoint(model, float(wind), float(beta), x, z, u, float(np.max(np.abs(res))) if res.size else 0.0,
+                          power, rotor_speed, its)
+
+
+def _algebraic_guess(model: TurbineModel, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """A first value of the algebraic variables: the DAE's own guess where it has one, else 0."""
+    dae = model.dae
+    if dae.n_z == 0:
+        return np.zeros(0)
+    guess_fn = getattr(dae, "algebraic_guess", None)
+    if guess_fn is None:
+        return np.zeros(dae.n_z)
+    return np.array(guess_fn(0.0, x, np.zeros(dae.n_z), u, [])).ravel()
+
+
+def _power_trim(model: TurbineModel, prob: _Problem, v: np.ndarray, beta: float, x_fix: np.ndarray, u_fix: np.ndarray,
+                target: float, tol: float, max_iter: int) -> tuple[np.ndarray, float, np.ndarray, int, str]:
+    """March the pitch towards feather until the power is below ``target``, then solve jointly."""
+    power_fn = prob.power
+    if power_fn is None:
+        raise ParameterError(f"{model.dae.name}: the model has no electrical power output for a power target")
+
+    def power_residual(v_: np.ndarray, b: float) -> float:
+        return float(np.array(power_fn(v_, b, x_fix, u_fix, target)[0])[-1, 0]) / POWER_SCALE
+
+    its = 0
+    excess = power_residual(v, beta)
+    limit = model.turbine.pitch.pitch_max
+    lo, hi = np.radians(0.5), np.radians(6.0)
+    step = np.radians(2.0)
+    prev = (v, beta, excess)
+    while excess > 0 and beta < limit:
+        trial = min(beta + step, limit)
+
+        def fun(v_: np.ndarray, b: float = trial) -> tuple[np.ndarray, sps.csc_matrix]:
+            r, J = prob.residual(v_, b, x_fix, u_fix)
+            return np.array(r).ravel(), _sparse(J)
+
+        slope_v = (v - prev[0]) / (beta - prev[1]) if beta != prev[1] else prob.pitch_in_v
+        v_new, r, n, status = _newton(fun, v + (trial - beta) * slope_v, MARCH_TOL, max_iter)
+        its += n
+        if status != "converged":
+            return v, beta, r, its, f"pitch march at {np.degrees(trial):.1f} deg: {status}"
+        prev = (v, beta, excess)
+        v, beta = v_new, trial
+        excess = power_residual(v, beta)
+        slope = (excess - prev[2]) / (beta - prev[1])
+        if slope < 0:   # secant estimate of the pitch that meets the target, a little beyond it
+            step = float(np.clip(-1.2 * excess / slope, lo, hi))
+    if excess > 0:
+        return v, beta, np.array([excess * POWER_SCALE]), its, "power target not reached at the largest pitch"
+    if prev[1] != beta and prev[2] > 0:   # linear interpolation between the bracket ends
+        s = prev[2] / (prev[2] - excess)
+        v, beta = prev[0] + s * (v - prev[0]), prev[1] + s * (beta - prev[1])
+
+    def joint(w: np.ndarray) -> tuple[np.ndarray, sps.csc_matrix]:
+        r, J = power_fn(w[:-1], w[-1], x_fix, u_fix, target)
+        return np.array(r).ravel(), _sparse(J)
+
+    w, r, n, status = _newton(joint, np.append(v, beta), tol, max_iter)
+    return w[:-1], float(w[-1]), r, its + n, status
+
+
+def operating_point(model: TurbineModel, wind: float, *, rated_power: float | None = None,
+                    guess: OperatingPoint | None = None, tol: float = 1e-9) -> OperatingPoint:
+    """The scheduled operating point: pitch 0 where the power at pitch 0 is below rated, else the
+    pitch (towards feather) that holds the rated electrical power.
+
+    Parameters
+    ----------
+    rated_power : float (W), optional
+        Default ``turbine.turbine.rated_power`` (750 kW).
+    """
+    rated = model.turbine.turbine.rated_power if rated_power is None else rated_power
+    op = steady_state(model, wind, 0.0, tol=tol, guess=guess if guess is not None and guess.power_target is None else None)
+    if op.value(model.signals["electrical_power"]) <= rated:
+        return op
+    start = guess if guess is not None and guess.power_target is not None else op
+    return steady_state(model, wind, start.pitch, power=rated, tol=tol, guess=start)
+
+
+def periodic_steady_state(model: TurbineModel, wind: float, pitch: float = 0.0, *, revolutions: int = 6,
+                          steps_per_revolution: int = 240, tol: float = 1e-6, max_iter: int = 8) -> dict[str, np.ndarray]:
+    """Periodic operating point with wind shear, by single shooting over one revolution.
+
+    The uniform-inflow trim is integrated for ``revolutions`` revolutions (the transient dies out
+    through the aerodynamic damping), then Newton's method on x(T) - x(0) = 0 (every state but
+    the azimuth, whose period condition psi(T) = psi(0) + 2 pi fixes T) with the exact
+    sensitivities of the CasADi integrator.
+
+    Returns
+    -------
+    dict
+        ``t`` (s, one revolution), ``x`` (n_t, n_x) the periodic orbit, ``period`` (s),
+        ``residual`` (largest |x(T) - x(0)| of the non-cyclic states, SI), ``azimuth`` (rad).
 
     Raises
     ------
     TrimError
-        Newton's method did not converge; the message gives the largest residuals by name.
+        The shooting did not converge.
     """
     if model.preset.frame == "abc":
-        twin = build_model(model.turbine, "dq", sections=model.blade.n_sections, pitch_input=model.pitch_input,
-                           shear_exponent=model.shear_exponent)
-        op = steady_state(twin, wind, pitch, tol=tol, max_iter=max_iter)
-        x = dq_to_abc(twin.dae.state_names, model.dae.state_names, op.x, model.turbine)
-        return OperatingPoint(model, wind, pitch, x, op.z, input_vector(model, wind, pitch), op.residual_norm)
+        raise ParameterError("periodic_steady_state: use the dq preset (the abc states are not periodic "
+                             "with the rotor)")
     dae = model.dae
-    u = input_vector(model, wind, pitch)
-    cyc = cyclic_states(model)
-    free = np.array([i for i in range(dae.n_x) if i not in cyc])
-    xf = ca.MX.sym("xf", len(free))
-    x_full = ca.MX(dae.n_x, 1)
-    for k, i in enumerate(free):
-        x_full[int(i)] = xf[k]
-    ode = dae.function(0.0, x_full, ca.MX(dae.n_z, 1), u, ca.MX(0, 1))[0][free.tolist()]
-    F = ca.Function("residual", [xf], [ode, ca.jacobian(ode, xf)])
-    xk = initial_guess(model, pitch)[free]
-    scale = _state_scale(model)[free]
-    r = np.array(F(xk)[0]).ravel()
+    op = steady_state(model, wind, pitch)
+    omega = op.value(model.signals["rotor_speed"])
+    i_psi = dae.index("x", model.signals["rotor_speed"].replace("omega", "psi"))
+    keep = np.array([i for i in range(dae.n_x) if i != i_psi])
+    x_sym = ca.MX.sym("x", dae.n_x)
+    T = ca.MX.sym("T")
+    tau = ca.MX.sym("tau")
+    u = ca.DM(op.u)
+    ode = dae.function(tau * T, x_sym, ca.MX(dae.n_z, 1), u, ca.MX(0, 1))[0] * T
+    opts = {"abstol": 1e-9, "reltol": 1e-9, "max_num_steps": 200000}
+    grid = np.linspace(0.0, 1.0, steps_per_revolution + 1)
+    integ = ca.integrator("revolution", "idas", {"x": x_sym, "p": T, "t": tau, "ode": ode}, 0.0, grid[1:], opts)
+    T0 = 2 * np.pi / omega
+    x0 = op.x.copy()
+    for _ in range(revolutions):
+        x0 = np.array(integ(x0=x0, p=T0)["xf"])[:, -1]
+        x0[i_psi] -= 2 * np.pi
+    xs, Ts = ca.MX.sym("xs", dae.n_x), ca.MX.sym("Ts")
+    xf = integ(x0=xs, p=Ts)["xf"][:, -1]
+    res = ca.vertcat(xf[keep.tolist()] - xs[keep.tolist()], xf[i_psi] - xs[i_psi] - 2 * np.pi)
+    wvec = ca.vertcat(xs[keep.tolist()], Ts)
+    shoot = ca.Function("shoot", [xs, Ts], [res, ca.jacobian(res, wvec)])
+    w = np.append(x0[keep], T0)
+    norm = np.inf
     for _ in range(max_iter):
-        norm = np.max(np.abs(r) * scale)
+        xv = np.zeros(dae.n_x)
+        xv[keep] = w[:-1]
+        xv[i_psi] = 0.0
+        r, J = (np.array(a) for a in shoot(xv, w[-1]))
+        r = r.ravel()
+        norm = float(np.max(np.abs(r)))
         if norm < tol:
             break
-        r_, J = (np.array(v) for v in F(xk))
-        step = np.linalg.lstsq(J, -r_.ravel(), rcond=None)[0] if not np.all(np.isfinite(J)) else np.linalg.solve(J, -r_.ravel())
-        alpha = 1.0
-        while alpha > 1e-4:
-            trial = xk + alpha * step
-            r_trial = np.array(F(trial)[0]).ravel()
-            if np.all(np.isfinite(r_trial)) and np.max(np.abs(r_trial) * scale) < (1 - 1e-4 * alpha) * norm:
-                break
-            alpha *= 0.5
-        xk, r = trial, r_trial
-    norm = float(np.max(np.abs(r) * scale))
-    if not norm < tol:
-        worst = np.argsort(-np.abs(r) * scale)[:5]
-        names = ", ".join(f"{dae.state_names[free[i]]} ({r[i]:.3g})" for i in worst)
-        raise TrimError(f"{dae.name}: no steady state found at {wind} m/s, pitch {np.degrees(pitch):.2f} deg "
-                        f"(Newton stopped at scaled residual {norm:.3g}); largest residuals: {names}")
-    x = np.zeros(dae.n_x)
-    x[free] = xk
-    return OperatingPoint(model, float(wind), float(pitch), x, np.zeros(dae.n_z), u, float(np.max(np.abs(r))))
-
-
-def _state_scale(model: TurbineModel) -> np.ndarray:
-    """Residual weights: 1 / (typical rate) so that one tolerance fits all states (SI)."""
-    return np.ones(model.dae.n_x)
+        w = w + np.linalg.lstsq(J, -r, rcond=None)[0]
+    else:
+        names = [dae.state_names[i] for i in keep] + ["period"]
+        raise _fail(model, f"(periodic, {wind:g} m/s, shear {model.shear_exponent})", "shooting did not converge",
+                    r, names)
+    xv = np.zeros(dae.n_x)
+    xv[keep] = w[:-1]
+    X = np.array(integ(x0=xv, p=w[-1])["xf"]).T
+    X = np.vstack([xv, X[:-1]])
+    return {"t": grid * w[-1], "x": X, "period": float(w[-1]), "residual": norm,
+            "azimuth": X[:, i_psi]}

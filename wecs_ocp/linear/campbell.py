@@ -1,0 +1,241 @@
+"""Campbell diagrams: modes tracked over wind speed or rotor speed.
+
+Each sweep point is a trim, a linearisation (exact Jacobians), the MBC3 transform and a modal
+analysis (:mod:`wecs_ocp.linear.modal`); the modes are then tracked from point to point by MAC
+and an assignment step and named per track.
+
+- Wind sweep: the fixed-speed operating points of :func:`~wecs_ocp.linear.trim.operating_point`
+  (pitch 0 below rated, the rated-power pitch above), each trim warm started from the last.
+- Rotor-speed sweep: the rotor speed is prescribed with the generator decoupled (the hub speed,
+  drivetrain, generator and grid states are held, see :mod:`wecs_ocp.linear.trim`), at a small
+  wind (default 0.01 m/s, the BEM needs an axial inflow) and a given pitch; the modes are those
+  of the rotor, tower and pitch servos. A parked rotor is rotor speed 0.
+
+Frequencies are natural frequencies |lambda| / 2 pi of the MBC3 (fixed-frame) model; damping
+ratios -Re(lambda) / |lambda|. Left out of the tracking: modes with a damping ratio above
+``max_damping`` (default 0.95), and cyclic modes whose damped frequency is exactly 1P: both are
+real (non-oscillating) rotating-frame modes that the transform shifts to Im(lambda) = Omega.
+"""
+from __future__ import annotations
+
+import csv
+import json
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import ParameterError, TrimError
+from ..model.turbine import TurbineModel
+from .linearize import linearize
+from .mbc import mbc3
+from .modal import ModalAnalysis, Mode, Track, modal_analysis, track_modes
+from .trim import OperatingPoint, operating_point, steady_state
+
+Progress = Callable[[int, int], None]
+RPM = 30.0 / np.pi
+
+
+@dataclass(frozen=True)
+class CampbellResult:
+    """A tracked sweep: ``sweep`` ("wind" or "rotor_speed"), per point the tracked modal
+    analysis (``points``, each with rotor_speed_rpm and wind_m_s) and the ``tracks``."""
+
+    sweep: str
+    points: tuple[ModalAnalysis, ...]
+    tracks: tuple[Track, ...]
+
+    @property
+    def rotor_speed_rpm(self) -> np.ndarray:
+        return np.array([p.rotor_speed_rpm for p in self.points])
+
+    @property
+    def wind_m_s(self) -> np.ndarray:
+        return np.array([p.wind_m_s for p in self.points])
+
+    @property
+    def x(self) -> np.ndarray:
+        """The swept variable (rpm or m/s)."""
+        return self.rotor_speed_rpm if self.sweep == "rotor_speed" else self.wind_m_s
+
+    def track_values(self, name: str, key: str = "frequency_hz") -> np.ndarray:
+        """One track's ``frequency_hz``, ``damped_frequency_hz`` or ``damping_ratio`` per point (NaN where absent)."""
+        out = np.full(len(self.points), np.nan)
+        for k, p in enumerate(self.points):
+            for m in p.modes:
+                if m.name == name:
+                    out[k] = getattr(m, key)
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """{sweep, points: [{rotor_speed_rpm, wind_m_s, modes: [{name, frequency_hz, damping_ratio}]}]}."""
+        return {"sweep": self.sweep,
+                "points": [{"rotor_speed_rpm": float(p.rotor_speed_rpm), "wind_m_s": float(p.wind_m_s),
+                            "modes": [{"name": m.name, "frequency_hz": m.frequency_hz, "damping_ratio": m.damping_ratio,
+                                       "damped_frequency_hz": m.damped_frequency_hz} for m in p.modes]}
+                           for p in self.points]}
+
+    def write_csv(self, path: str | Path) -> Path:
+        """One row per point and mode: rotor_speed_rpm, wind_m_s, mode, frequency_hz,
+        damped_frequency_hz, damping_ratio."""
+        path = Path(path)
+        with path.open("w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["rotor_speed_rpm", "wind_m_s", "mode", "frequency_hz", "damped_frequency_hz", "damping_ratio"])
+            for p in self.points:
+                for m in p.modes:
+                    w.writerow([f"{p.rotor_speed_rpm:.6g}", f"{p.wind_m_s:.6g}", m.name, f"{m.frequency_hz:.8g}",
+                                f"{m.damped_frequency_hz:.8g}", f"{m.damping_ratio:.6g}"])
+        return path
+
+    def write_json(self, path: str | Path) -> Path:
+        path = Path(path)
+        path.write_text(json.dumps(self.to_dict(), indent=1))
+        return path
+
+
+def _analyse(op: OperatingPoint) -> ModalAnalysis:
+    omega = op.value(op.model.signals["rotor_speed"])
+    sys = linearize(op, outputs=[])
+    nr = mbc3(sys, 0.0, omega) if op.model.preset.flexible_rotor else sys
+    return modal_analysis(nr, rotor_speed_rpm=omega * RPM, wind_m_s=op.wind)
+
+
+def _kept(a: ModalAnalysis, max_damping: float) -> list[int]:
+    """Modes of a Campbell point: not overdamped, and not the MBC3 image of a real rotating-frame
+    mode (a cyclic mode whose damped frequency is exactly 1P)."""
+    p1 = a.rotor_speed_rpm / 60.0
+    return [k for k, m in enumerate(a.modes) if m.damping_ratio <= max_damping
+            and not (m.family.endswith(("BW", "FW")) and abs(m.damped_frequency_hz - p1) < 1e-6 * max(1.0, p1))]
+
+
+def _finish(sweep: str, analyses: list[ModalAnalysis], max_frequency_hz: float, max_damping: float) -> CampbellResult:
+    filtered = []
+    for a in analyses:
+        cols = _kept(a, max_damping)
+        filtered.append(ModalAnalysis(tuple(a.modes[k] for k in cols), a.shapes[:, cols], a.mac_vectors[:, cols],
+                                      a.state_names, a.rotor_speed_rpm, a.wind_m_s, a.meta))
+    tracked, tracks = track_modes(filtered, max_frequency_hz=max_frequency_hz)
+    return CampbellResult(sweep, tuple(tracked), tuple(tracks))
+
+
+def campbell_wind(model: TurbineModel, winds: Sequence[float], *, max_frequency_hz: float = np.inf,
+                  max_damping: float = 0.95, progress: Progress | None = None) -> CampbellResult:
+    """Modes over wind speed (m/s) at the scheduled fixed-speed operating points.
+
+    Raises
+    ------
+    ParameterError
+        No wind speeds, or one not positive.
+    TrimError
+        A trim failed (the message names the wind speed).
+    """
+    winds = [float(w) for w in winds]
+    if not winds or min(winds) <= 0:
+        raise ParameterError(f"campbell: wind speeds must be > 0 m/s, got {winds}")
+    analyses, op = [], None
+    for k, w in enumerate(winds):
+        op = operating_point(model, w, guess=op)
+        analyses.append(_analyse(op))
+        if progress:
+            progress(k + 1, len(winds))
+    return _finish("wind", analyses, max_frequency_hz, max_damping)
+
+
+def campbell_rotor_speed(model: TurbineModel, rotor_speeds_rpm: Sequence[float], *, wind: float = 0.01,
+                         pitch: float = 0.0, max_frequency_hz: float = np.inf, max_damping: float = 0.95,
+                         progress: Progress | None = None) -> CampbellResult:
+    """Modes over rotor speed (rpm), prescribed with the generator decoupled, at ``wind`` (m/s)
+    and collective ``pitch`` (rad).
+
+    Raises
+    ------
+    ParameterError
+        No rotor speeds, or a negative one.
+    """
+    rpms = [float(r) for r in rotor_speeds_rpm]
+    if not rpms or min(rpms) < 0:
+        raise ParameterError(f"campbell: rotor speeds must be >= 0 rpm, got {rpms}")
+    analyses, op = [], None
+    for k, r in enumerate(rpms):
+        omega = r / RPM
+        try:
+            op = steady_state(model, wind, pitch, rotor_speed=omega, guess=op)
+        except TrimError:   # a warm start that is too far: the default guess at this speed
+            op = steady_state(model, wind, pitch, rotor_speed=omega)
+        analyses.append(_analyse(op))
+        if progress:
+            progress(k + 1, len(rpms))
+    return _finish("rotor_speed", analyses, max_frequency_hz, max_damping)
+
+
+def rotor_harmonics(result: CampbellResult) -> np.ndarray:
+    """The rotor frequency 1P (Hz) at each point."""
+    return result.rotor_speed_rpm / 60.0
+
+
+def campbell_figure(result: CampbellResult, *, max_frequency_hz: float = 8.0, harmonics: Sequence[int] = (1, 3, 6),
+                    min_points: int = 2) -> Any:
+    """Frequency (top) and damping ratio (bottom) against the swept variable, with the nP lines.
+
+    Only tracks below ``max_frequency_hz`` (Hz; default 8 Hz, above 6P at 1.2 x nominal speed)
+    are drawn: the blade torsion (about 9-15 Hz with aerodynamics), the 50 Hz stator-flux mode
+    and the gear-mesh modes (60 Hz to kHz) are left out of the axis range, not of the tables.
+    """
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    x = result.x
+    fig, (ax_f, ax_d) = plt.subplots(2, 1, figsize=(9, 8), sharex=True, gridspec_kw={"height_ratios": [2.2, 1]})
+    order = sorted(result.tracks, key=lambda t: np.nanmedian(result.track_values(t.name)))
+    cmap = plt.get_cmap("tab20")
+    k = 0
+    for tr in order:
+        f = result.track_values(tr.name)
+        if np.count_nonzero(np.isfinite(f)) < min_points or np.nanmin(f) > max_frequency_hz:
+            continue
+        z = result.track_values(tr.name, "damping_ratio")
+        style = "-" if "BW" not in tr.name else "--"
+        ax_f.plot(x, f, style, marker="o", ms=3, color=cmap(k % 20), label=tr.name)
+        ax_d.plot(x, 100 * z, style, marker="o", ms=3, color=cmap(k % 20))
+        k += 1
+    p1 = rotor_harmonics(result)
+    for h in harmonics:
+        ax_f.plot(x, h * p1, ":", color="0.3", lw=1.2)
+        i = int(np.argmax(x))
+        if h * p1[i] < max_frequency_hz:
+            ax_f.annotate(f"{h}P", (x[i], h * p1[i]), xytext=(3, 0), textcoords="offset points", fontsize=9)
+    ax_f.set_ylim(0, max_frequency_hz)
+    ax_f.set_ylabel("natural frequency (Hz)")
+    ax_d.set_ylabel("damping ratio (%)")
+    ax_d.set_xlabel("rotor speed (rpm)" if result.sweep == "rotor_speed" else "wind speed (m/s)")
+    ax_f.legend(fontsize=7, ncol=3, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax_f.grid(alpha=0.3)
+    ax_d.grid(alpha=0.3)
+    title = "Campbell diagram, " + ("rotor speed prescribed, generator decoupled" if result.sweep == "rotor_speed"
+                                    else "fixed-speed operating points")
+    ax_f.set_title(title)
+    fig.tight_layout()
+    return fig
+
+
+def crossings(result: CampbellResult, harmonic: int, *, max_frequency_hz: float = 8.0) -> list[dict[str, float | str]]:
+    """Where the ``harmonic`` x P line crosses a tracked mode's frequency (linear interpolation
+    between sweep points): [{mode, x (rpm or m/s), frequency_hz}]."""
+    out: list[dict[str, float | str]] = []
+    x, p = result.x, harmonic * rotor_harmonics(result)
+    for tr in result.tracks:
+        f = result.track_values(tr.name)
+        d = f - p
+        for i in range(len(x) - 1):
+            if np.isfinite(d[i]) and np.isfinite(d[i + 1]) and d[i] * d[i + 1] < 0 and f[i] <= max_frequency_hz:
+                s = d[i] / (d[i] - d[i + 1])
+                out.append({"mode": tr.name, "x": float(x[i] + s * (x[i + 1] - x[i])),
+                            "frequency_hz": float(f[i] + s * (f[i + 1] - f[i]))})
+    return out
+
+
+__all__ = ["CampbellResult", "Mode", "campbell_figure", "campbell_rotor_speed", "campbell_wind", "crossings"]
