@@ -1,0 +1,1 @@
+"""Benchmarks of wecs-ocp: ``python -m benchmarks`` runs them all into one report (see report.py)."""

@@ -1,0 +1,239 @@
+"""The one benchmark report: run every ``benchmarks/bench_*.py`` and write one JSON and one Markdown table.
+
+    python -m benchmarks [--quick] [--only NAME ...] [--out DIR]
+
+Protocol: a bench module may expose ``run(quick: bool) -> list[dict]``, each dict a figure with
+the keys ``name``, ``value``, ``peer``, ``peer_value``, ``ratio``, ``target`` and ``unit`` (and
+optionally ``ratio_is``: "peer / value", the default, a speed-up that should reach the target,
+or "value / peer", a growth that should stay below it). ``value`` and ``peer_value`` are measured
+in the same run, so the ratio is meaningful on any machine; the absolute times are not.
+
+Modules without their own ``run``: ``bench_bem`` and ``bench_generator`` are adapted here (their
+``main`` is run with its printed timings parsed), ``bench_simulate`` through its row functions;
+any other is run as a script in a subprocess (with ``--quick`` if it accepts it) and every
+printed line with "ratio ... N" ("ratio a / b = N", "ratio: N", "ratio N") becomes a figure. A
+module that fails is reported with its error; the others still run.
+"""
+from __future__ import annotations
+
+import argparse
+import contextlib
+import importlib
+import io
+import json
+import math
+import os
+import platform
+import re
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+HERE = Path(__file__).resolve().parent
+KEYS = ("name", "value", "peer", "peer_value", "ratio", "target", "unit")
+SPEEDUP, GROWTH = "peer / value", "value / peer"
+_NUMBER = r"([-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?)"
+
+
+def discover() -> list[str]:
+    """Names of the bench modules beside this file (``bench_*.py``), sorted."""
+    return sorted(p.stem for p in HERE.glob("bench_*.py"))
+
+
+def figure(name: str, value: float | None, unit: str, peer: str | None = None, peer_value: float | None = None,
+           target: float | None = None, ratio_is: str = SPEEDUP, ratio: float | None = None) -> dict[str, Any]:
+    """One row of the report; the ratio is computed from value and peer_value unless given."""
+    value, peer_value, ratio = (v if isinstance(v, int | float) and math.isfinite(v) else None
+                                for v in (value, peer_value, ratio))
+    if ratio is None and value is not None and peer_value is not None and value > 0 and peer_value > 0:
+        ratio = peer_value / value if ratio_is == SPEEDUP else value / peer_value
+    return {"name": name, "value": value, "peer": peer, "peer_value": peer_value, "ratio": ratio, "target": target,
+            "unit": unit, "ratio_is": ratio_is}
+
+
+def met(row: dict[str, Any]) -> bool | None:
+    """Whether the row's ratio meets its target (None when either is missing)."""
+    r, t = row.get("ratio"), row.get("target")
+    if not isinstance(r, int | float) or not isinstance(t, int | float) or not math.isfinite(r):
+        return None
+    return r <= t if row.get("ratio_is") == GROWTH else r >= t
+
+
+# ---- adapters for the bench modules written before the protocol -----------------------------
+def _captured(fn: Callable[[], object]) -> str:
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        fn()
+    return buf.getvalue()
+
+
+def _bench_bem(mod: ModuleType, quick: bool) -> list[dict[str, Any]]:
+    if quick:
+        best_of = mod.best_of
+        mod.best_of = lambda fn, repeat=5: best_of(fn, repeat=min(repeat, 2))
+    try:
+        text = _captured(mod.main)
+    finally:
+        if quick:
+            mod.best_of = best_of
+    ms = [float(v) for v in re.findall(_NUMBER + r" ms", text)]
+    if len(ms) != 4:
+        raise RuntimeError(f"bench_bem printed an unexpected report:\n{text}")
+    return [figure("BEM Cp-lambda curve, 100 points (CasADi rootfinder, mapped)", ms[0] / 1e3, "s",
+                   "brentq + numpy, CCBlade's method", ms[1] / 1e3, target=1.0),
+            figure("BEM Jacobian of 9 section loads (implicit function theorem)", ms[2] / 1e3, "s",
+                   "brentq + numpy, central differences", ms[3] / 1e3, target=1.0)]
+
+
+def _bench_generator(mod: ModuleType, quick: bool) -> list[dict[str, Any]]:
+    repeat = mod.REPEAT
+    mod.REPEAT = 2 if quick else repeat
+    try:
+        text = _captured(mod.main)
+    finally:
+        mod.REPEAT = repeat
+    wall = dict(re.findall(r"(abc|dq): .*?wall time\s+" + _NUMBER + " ms", text))
+    if set(wall) != {"abc", "dq"}:
+        raise RuntimeError(f"bench_generator printed an unexpected report:\n{text}")
+    return [figure("generator on the grid, 2 s, dq frame (IDAS)", float(wall["dq"]) / 1e3, "s",
+                   "the same in the abc frame", float(wall["abc"]) / 1e3, target=1.0)]
+
+
+def _bench_simulate(mod: ModuleType, quick: bool) -> list[dict[str, Any]]:
+    rows = []
+    for row in mod.preset_timings(quick):   # wall time against real time: the peer is the simulated time
+        rows.append(figure(row["name"], row["value"], "s", "real time (the simulated seconds)",
+                           row["value"] * row["realtime_factor"], target=row.get("target")))
+    rows.append(mod.ivp_comparison(10.0 if quick else 30.0))
+    return rows
+
+
+ADAPTERS: dict[str, Callable[[ModuleType, bool], list[dict[str, Any]]]] = {
+    "bench_bem": _bench_bem, "bench_generator": _bench_generator, "bench_simulate": _bench_simulate}
+
+
+def _from_script(name: str, quick: bool, timeout: float) -> list[dict[str, Any]]:
+    path = HERE / f"{name}.py"
+    cmd = [sys.executable, str(path)]
+    if quick and "--quick" in path.read_text(encoding="utf-8"):
+        cmd.append("--quick")
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=HERE.parent)
+    if r.returncode != 0:
+        raise RuntimeError(f"{name} exited with {r.returncode}: {(r.stderr or r.stdout).strip()[-400:]}")
+    rows = []
+    for line in r.stdout.splitlines():
+        m = re.search(r"\bratio\b[^=:\d]*[=:]?\s*" + _NUMBER, line)
+        if m:
+            rows.append(figure(f"{line.strip()[:90]}", None, "", ratio=float(m.group(1))))
+    return rows
+
+
+def run_module(name: str, quick: bool, timeout: float = 1800.0) -> list[dict[str, Any]]:
+    """The figures of one bench module (see the module docstring for how each kind of module is run)."""
+    if str(HERE.parent) not in sys.path:
+        sys.path.insert(0, str(HERE.parent))
+    mod = importlib.import_module(f"benchmarks.{name}")
+    own_run = getattr(getattr(mod, "run", None), "__module__", None) == mod.__name__   # not one it imported
+    if own_run:
+        rows = mod.run(quick)
+    elif name in ADAPTERS:
+        rows = ADAPTERS[name](mod, quick)
+    else:
+        rows = _from_script(name, quick, timeout)
+    out = []
+    for row in rows:
+        missing = [k for k in ("name", "value", "unit") if k not in row]
+        if missing:
+            raise RuntimeError(f"{name}.run returned a figure without {', '.join(missing)}: {row}")
+        out.append(figure(row["name"], row.get("value"), row.get("unit", ""), row.get("peer"), row.get("peer_value"),
+                          row.get("target"), row.get("ratio_is", SPEEDUP), row.get("ratio")))
+    return out
+
+
+def machine() -> dict[str, Any]:
+    """The machine the figures were measured on: CPU model, cores, memory, OS, Python and key libraries."""
+    cpu = platform.processor() or platform.machine()
+    with contextlib.suppress(OSError):
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    mem = None
+    with contextlib.suppress(OSError, ValueError, IndexError):
+        mem = int(Path("/proc/meminfo").read_text().split()[1]) / 2**20
+    libs = {}
+    for lib in ("casadi", "numpy", "scipy", "dask", "distributed"):
+        with contextlib.suppress(ImportError):
+            libs[lib] = importlib.import_module(lib).__version__
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    return {"cpu": cpu, "cores": os.cpu_count(), "memory_gib": round(mem, 1) if mem else None, "load_average_1min": load,
+            "os": platform.platform(), "python": platform.python_version(), "libraries": libs}
+
+
+def _num(v: Any, unit: str = "") -> str:
+    if not isinstance(v, int | float) or not math.isfinite(v):
+        return "" if v is None else str(v)
+    return f"{v:.3g} {unit}".strip()
+
+
+def markdown(report: dict[str, Any]) -> str:
+    """The report as a Markdown table (ratios are what travel between machines)."""
+    m = report["machine"]
+    lines = [f"Benchmarks ({'quick' if report['quick'] else 'full'} run, {report['date']}) on {m['cpu']}, "
+             f"{m['cores']} cores (load average {m['load_average_1min']:.1f} at the start), "
+             f"Python {m['python']}, CasADi {m['libraries'].get('casadi', '?')}. "
+             "Each figure's peer is measured in the same run; the ratio is peer / value (a speed-up) unless "
+             "marked (growth: value / peer).", "",
+             "| bench | figure | value | peer | peer value | ratio | target | met |",
+             "|---|---|---|---|---|---|---|---|"]
+    for row in report["figures"]:
+        ratio = _num(row["ratio"]) + (" (growth)" if row.get("ratio_is") == GROWTH and row["ratio"] else "")
+        ok = {True: "yes", False: "no", None: ""}[met(row)]
+        target = ("<= " if row.get("ratio_is") == GROWTH else ">= ") + _num(row["target"]) if row["target"] else ""
+        lines.append(f"| {row['bench']} | {row['name']} | {_num(row['value'], row['unit'])} | {row['peer'] or ''} | "
+                     f"{_num(row['peer_value'], row['unit'])} | {ratio} | {target} | {ok} |")
+    for name, err in report["errors"].items():
+        lines.append(f"| {name} | failed: {err.splitlines()[0][:120]} | | | | | | |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true", help="short runs (fewer repeats, shorter simulations)")
+    parser.add_argument("--only", nargs="+", metavar="NAME", help="run only these bench modules (e.g. bench_sweep)")
+    parser.add_argument("--out", default=str(HERE / "out"), metavar="DIR",
+                        help="folder of report.json and report.md (default benchmarks/out, git-ignored)")
+    args = parser.parse_args(argv)
+    names = discover()
+    if args.only:
+        wanted = [n if n.startswith("bench_") else f"bench_{n}" for n in args.only]
+        unknown = sorted(set(wanted) - set(names))
+        if unknown:
+            parser.error(f"no bench module {', '.join(unknown)}; available: {', '.join(names)}")
+        names = wanted
+    host = machine()   # before the benches: the load average is that of the other users of the machine
+    figures, errors, timings = [], {}, {}
+    for name in names:
+        print(f"running {name} ...", file=sys.stderr, flush=True)
+        start = time.perf_counter()
+        try:
+            rows = run_module(name, args.quick)
+        except Exception as exc:  # noqa: BLE001 - one broken bench must not stop the report
+            errors[name] = f"{type(exc).__name__}: {exc}"
+            rows = []
+        timings[name] = time.perf_counter() - start
+        figures += [{"bench": name, **row} for row in rows]
+    report = {"date": time.strftime("%Y-%m-%d"), "quick": args.quick, "machine": host, "figures": figures,
+              "errors": errors, "bench_wall_time_s": timings}
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "report.json").write_text(json.dumps(report, indent=1, allow_nan=False, default=str) + "\n", encoding="utf-8")
+    table = markdown(report)
+    (out / "report.md").write_text(table, encoding="utf-8")
+    print(table)
+    print(f"written: {out / 'report.json'}, {out / 'report.md'}", file=sys.stderr)
+    return 1 if errors else 0

@@ -1,0 +1,108 @@
+"""Files of a sweep: content hashes, atomic JSON writes, the private cache and the manifest.
+
+Everything a sweep writes is JSON written atomically (a temporary file in the same folder, then
+``os.replace``), so a reader sees either the old file or the new one, never half of one. Nothing
+here unpickles or executes what it reads.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import ParameterError
+
+MANIFEST = "manifest.json"
+MANIFEST_SCHEMA = 1
+STATES = ("pending", "done", "failed")
+
+
+def sha256_text(text: str) -> str:
+    """Hex SHA-256 of ``text`` encoded as UTF-8."""
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def canonical_json(obj: Any) -> str:
+    """Deterministic JSON (sorted keys, no spaces) of ``obj``: the text case identities are hashed from."""
+    return json.dumps(jsonable(obj), sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def jsonable(obj: Any) -> Any:
+    """``obj`` with numpy arrays and scalars turned into lists and numbers, non-finite floats into None."""
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, np.generic):
+        return jsonable(obj.item())
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def atomic_write_json(path: Path, obj: Any) -> None:
+    """Write ``obj`` as JSON to ``path`` atomically (temporary file in the same folder, fsync, rename)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            json.dump(jsonable(obj), fh, indent=1, allow_nan=False)
+            fh.write("\n")
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def read_json(path: Path) -> Any | None:
+    """The JSON content of ``path``, or None when the file is missing or not valid JSON."""
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return None
+
+
+def cache_dir() -> Path:
+    """The private cache folder: ``$WECS_OCP_CACHE``, else ``$XDG_CACHE_HOME/wecs-ocp``, else ``~/.cache/wecs-ocp``.
+
+    Created with mode 0700. Never the working directory: a cached file found beside the user's
+    files is never loaded.
+    """
+    env = os.environ.get("WECS_OCP_CACHE")
+    if env:
+        base = Path(env)
+    else:
+        xdg = os.environ.get("XDG_CACHE_HOME")
+        base = (Path(xdg) if xdg else Path.home() / ".cache") / "wecs-ocp"
+    base = base.expanduser().resolve()
+    if base == Path.cwd().resolve():
+        raise ParameterError(f"cache folder {base} is the working directory; set WECS_OCP_CACHE to a private folder")
+    base.mkdir(mode=0o700, parents=True, exist_ok=True)
+    return base
+
+
+def cached_text(text: str, suffix: str) -> Path:
+    """A file in the private cache whose name is the SHA-256 of ``text`` (written once, atomically)."""
+    folder = cache_dir() / "content"
+    folder.mkdir(mode=0o700, exist_ok=True)
+    path = folder / f"{sha256_text(text)}{suffix}"
+    try:
+        intact = sha256_text(path.read_text(encoding="utf-8")) == path.stem
+    except (OSError, UnicodeDecodeError):
+        intact = False
+    if not intact:
+        fd, tmp = tempfile.mkstemp(prefix=".", suffix=".tmp", dir=folder)
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    return path
