@@ -52,7 +52,7 @@ def test_result_file_round_trip(rotor, tmp_path):
 
 def test_failure_keeps_partial_results(rotor):
     t = ca.MX.sym("t")
-    blow_up = ca.Function("T", [t], [1e9 / (1.0 - t)])   # singular at t = 1 s
+    blow_up = ca.Function("T", [t], [1e9 / (1.0005 - t)])   # finite on the output grid, singular just after 1 s
     with pytest.raises(SimulationError, match=r"IDAS failed between t = .* fastest-changing state") as info:
         simulate(rotor, 2.0, np.zeros(rotor.n_x), rotor_inputs(rotor, blow_up), dt=0.01,
                  options=SimulationOptions(chunks=40))
@@ -66,3 +66,10 @@ def test_bad_arguments(rotor):
         simulate(rotor, 1.0, np.zeros(rotor.n_x), {})
     with pytest.raises(ParameterError, match="t_end > t0"):
         simulate(rotor, -1.0, np.zeros(rotor.n_x), rotor_inputs(rotor, 0.0))
+
+
+def test_non_finite_input_is_caught_before_idas(rotor):
+    t = ca.MX.sym("t")
+    nan_from_half = ca.Function("T", [t], [ca.if_else(t >= 0.5, ca.MX(float("nan")), ca.MX(0.0))])
+    with pytest.raises(ParameterError, match=r"lss_torque at t = 0.5 s\) is nan"):
+        simulate(rotor, 1.0, np.zeros(rotor.n_x), rotor_inputs(rotor, nan_from_half), dt=0.1)

@@ -16,6 +16,7 @@ import casadi as ca
 import numpy as np
 
 from .errors import ParameterError, SimulationError
+from .guards import check_finite
 from .model.assembly import Dae
 from .results import TimeSeries
 from .wind import WindSeries
@@ -77,15 +78,20 @@ def simulate(dae: Dae, t_end: float, x0: np.ndarray, inputs: Mapping[str, InputS
     if not t_end > t0 or not dt > 0:
         raise ParameterError(f"simulate: expected t_end > t0 and dt > 0, got t0 = {t0}, t_end = {t_end}, dt = {dt}")
     x0 = np.asarray(x0, dtype=float)
-    if x0.shape != (dae.n_x,) or not np.all(np.isfinite(x0)):
-        raise ParameterError(f"simulate: initial state must be {dae.n_x} finite numbers")
+    if x0.shape != (dae.n_x,):
+        raise ParameterError(f"simulate: initial state must be {dae.n_x} numbers, got shape {x0.shape}")
+    check_finite("simulate: initial state x0", x0, dae.state_names, hint="start from a trim (steady_state)")
     u_of_t = _input_function(dae, inputs)
-    if z0 is None:
-        z0 = np.array(dae.algebraic_guess(t0, x0, np.zeros(dae.n_z), u_of_t(t0), [])).ravel()
-    z0 = np.asarray(z0, dtype=float)
     n_out = int(round((t_end - t0) / dt))
     grid = t0 + dt * np.arange(n_out + 1)
     grid[-1] = t_end
+    # every input over the output grid, before IDAS sees any of it
+    check_finite("simulate: inputs over the run", np.array(u_of_t.map(len(grid))(grid.reshape(1, -1))).T.ravel(),
+                 [f"{n} at t = {tk:g} s" for tk in grid for n in dae.input_names])
+    if z0 is None:
+        z0 = np.array(dae.algebraic_guess(t0, x0, np.zeros(dae.n_z), u_of_t(t0), [])).ravel()
+    z0 = check_finite("simulate: initial algebraic variables z0", z0, dae.algebraic_names,
+                      hint="the BEM found no inflow angle at the initial state: check the wind and the rotor speed")
     chunks = max(1, min(opts.chunks, n_out))
     per = int(math.ceil(n_out / chunks))
 

@@ -3,20 +3,25 @@ import pytest
 
 from wecs_ocp.linear.check import step_comparison
 from wecs_ocp.linear.trim import operating_point
+from wecs_ocp.simulate import SimulationOptions
 
 OUTPUTS = ["generator.power_e", "generator.speed", "tower.top_fa.deflection", "pitch1.pitch", "blade1.root_flap.moment"]
 
 
-PITCH_10S = pytest.param(["pitch_voltage1", "pitch_voltage2", "pitch_voltage3"], 0.02, marks=pytest.mark.xfail(
-    strict=True, reason="open: over 10 s the generator-speed increment differs by 26 % (power 2.6 %) independently of "
-                        "the step size (0.005 to 0.02 V), so not a nonlinearity; 1 s and 4 s agree within 0.7 %"))
+# The nonlinear reference must be integrated well below the size of the response: a 0.02 V
+# pitch-voltage step moves the generator speed by 1e-4 rad/s, and at rtol 1e-8 the IDAS error on
+# 314 rad/s is a few 1e-6 rad/s over 10 s (a 7 % apparent mismatch, 0.03 % at rtol 1e-10). With
+# 0.1 V (0.1 deg of pitch in 10 s) at rtol 1e-9 the mismatch is 1 %, most of it the aerodynamics'
+# curvature.
+PITCH = ["pitch_voltage1", "pitch_voltage2", "pitch_voltage3"]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("inputs, step", [("wind", 0.05), PITCH_10S])
+@pytest.mark.parametrize("inputs, step", [("wind", 0.05), (PITCH, 0.1)])
 def test_small_steps_agree_within_2_percent_over_10_s(dq_voltage, inputs, step):
     op = operating_point(dq_voltage, 10.0)
-    result = step_comparison(op, inputs, step, OUTPUTS, t_end=10.0)
+    result = step_comparison(op, inputs, step, OUTPUTS, t_end=10.0,
+                             options=SimulationOptions(rtol=1e-9, atol=1e-9, chunks=1))
     for name, err in result.error.items():
         assert err < 0.02, (name, err)
 

@@ -42,6 +42,7 @@ import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
 from ..errors import ParameterError, TrimError
+from ..guards import check_finite
 from ..model.drivetrain.testbench import dq_to_abc, drivetrain_on_grid
 from ..model.drivetrain.testbench import steady_state as bench_steady_state
 from ..model.turbine import TurbineModel, build_model
@@ -341,6 +342,10 @@ def steady_state(model: TurbineModel, wind: float, pitch: float = 0.0, *, power:
         (:class:`TrimFailure`) Newton did not converge; the message and ``.residuals`` give the
         largest residuals by name, ``.status`` the solver status.
     """
+    check_finite("trim: pitch", pitch, hint="give the collective pitch in rad")
+    for label, value in (("power target", power), ("rotor speed", rotor_speed)):
+        if value is not None:
+            check_finite(f"trim: {label}", value)
     if not (np.isfinite(wind) and wind > 0):
         raise ParameterError(f"trim: wind must be > 0 m/s (the BEM needs an axial inflow), got {wind}; "
                              "use a small value such as 0.01 m/s for still air")
