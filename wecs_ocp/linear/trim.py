@@ -532,18 +532,17 @@ def periodic_steady_state(model: TurbineModel, wind: float, pitch: float = 0.0, 
     for _ in range(revolutions):
         x0 = np.array(integ(x0=x0, p=T0)["xf"])[:, -1]
         x0[i_psi] -= 2 * np.pi
-    xs, Ts = ca.MX.sym("xs", dae.n_x), ca.MX.sym("Ts")
-    xf = integ(x0=xs, p=Ts)["xf"][:, -1]
-    res = ca.vertcat(xf[keep.tolist()] - xs[keep.tolist()], xf[i_psi] - xs[i_psi] - 2 * np.pi)
-    wvec = ca.vertcat(xs[keep.tolist()], Ts)
-    shoot = ca.Function("shoot", [xs, Ts], [res, ca.jacobian(res, wvec)])
+    # unknowns: every state but the azimuth (which starts at 0) and the period
+    wsym = ca.MX.sym("w", len(keep) + 1)
+    parts = [wsym[k] for k in range(len(keep))]
+    xs = ca.vertcat(*parts[:i_psi], ca.MX(0.0), *parts[i_psi:])
+    xf = integ(x0=xs, p=wsym[-1])["xf"][:, -1]
+    res = ca.vertcat(xf[keep.tolist()] - xs[keep.tolist()], xf[i_psi] - 2 * np.pi)
+    shoot = ca.Function("shoot", [wsym], [res, ca.jacobian(res, wsym)])
     w = np.append(x0[keep], T0)
     norm = np.inf
     for _ in range(max_iter):
-        xv = np.zeros(dae.n_x)
-        xv[keep] = w[:-1]
-        xv[i_psi] = 0.0
-        r, J = (np.array(a) for a in shoot(xv, w[-1]))
+        r, J = (np.array(a) for a in shoot(w))
         r = r.ravel()
         norm = float(np.max(np.abs(r)))
         if norm < tol:

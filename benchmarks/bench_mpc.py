@@ -1,0 +1,170 @@
+"""Benchmark: NMPC solve time per sample, against do-mpc on the same problem, and the RTI mode.
+
+Run on demand (not a test):  python benchmarks/bench_mpc.py [--t-end 6]
+
+Scenario: the control model as the plant (so that every solver sees the same states; RK4, 2 ms
+steps), full-state feedback, persistence of the true hub wind, IEC normal turbulence at 16 m/s,
+TI 0.14, seed 1, T_s = 50 ms, horizon N = 40 (2 s), Radau collocation of degree 2, starting at
+the rated-power equilibrium. Three controllers in the same run:
+
+- ``wecs-ocp IPOPT``: :class:`~wecs_ocp.mpc.nmpc.NmpcController` (its NLP, warm start);
+- ``do-mpc IPOPT``: do-mpc 5.1 on the same continuous model (the control model's ODE), horizon,
+  collocation, bounds and cost terms (power tracking, tower velocity, drivetrain torsion rate,
+  fine pitch as ``lterm``; voltage moves as ``rterm``; the soft power limit by ``set_nl_cons``
+  with its penalty), through do-mpc's default path (``setup`` + ``make_step``; its
+  ``compile_nlp`` is not used) and with IPOPT's options set explicitly to ours (do-mpc 5.1 does
+  not apply its own defaults). Not in do-mpc's problem: the pitch-rate move penalty (do-mpc's
+  rterm is on inputs only) and the rotor-speed soft limit (inactive here);
+- ``wecs-ocp RTI``: one SQP iteration per sample (``sqpmethod``, ``qrqp``).
+
+Printed: median and maximum solve time per sample (wall clock of the solver call), their ratio to
+T_s, the median iteration count, the realised closed-loop cost sum_k w_P ((P_k - P_rated) / P_rated)^2
++ w_du ((u_k - u_{k-1}) / V_lim)^2, and the power RMS error; and the speed ratio do-mpc / wecs-ocp.
+"""
+from __future__ import annotations
+
+import argparse
+import time
+import warnings
+
+import numpy as np
+
+from wecs_ocp import load_turbine
+from wecs_ocp.mpc.model import control_model
+from wecs_ocp.mpc.nmpc import STATE_SCALE, MpcSolveError, NmpcController, NmpcSettings
+from wecs_ocp.mpc.plant import ModelPlant
+from wecs_ocp.wind import turbulence
+
+TS, N = 0.05, 40
+
+
+def closed_loop(step, plant, model, wind, n):  # noqa: ANN001, ANN201
+    x0, _ = model.steady_state(float(wind(0.0)), power=model.params["rated_power"])
+    x, u_prev = plant.initial_state(float(wind(0.0)), float(x0[7]))
+    times, iters, power, moves, fails = [], [], [], [], 0
+    for k in range(n):
+        v = float(wind(k * TS))
+        start = time.perf_counter()
+        u, it, ok = step(x, v, u_prev)
+        times.append(time.perf_counter() - start)
+        iters.append(it)
+        fails += 0 if ok else 1
+        moves.append(u - u_prev)
+        power.append(plant.sample(x, u, v).power)
+        x = plant.step(x, u, v, float(wind((k + 1) * TS)))
+        u_prev = u
+    return np.array(times), np.array(iters), np.array(power), np.array(moves), fails
+
+
+def ours(model, solver):  # noqa: ANN001, ANN201
+    ctl = NmpcController(model, NmpcSettings(sample_time=TS, horizon_steps=N, collocation_degree=2, solver=solver))
+
+    def step(x, v, u_prev):  # noqa: ANN001, ANN202
+        try:
+            st = ctl.step(x, v)
+            return st.u, st.iterations, True
+        except MpcSolveError as exc:
+            return exc.fallback.u if exc.fallback else u_prev, 0, False
+    return ctl, step
+
+
+def do_mpc_controller(model, settings: NmpcSettings):  # noqa: ANN001, ANN201
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        import do_mpc
+    p = model.params
+    m = do_mpc.model.Model("continuous", "SX")
+    x = m.set_variable("_x", "x", (8, 1))
+    u = m.set_variable("_u", "u")
+    wind = m.set_variable("_tvp", "wind")
+    pref = m.set_variable("_tvp", "pref")
+    m.set_rhs("x", model.ode(x, u, wind))
+    power = model.output(x, u, wind)[0]
+    m.set_expression("power", power)
+    m.setup()
+    x, u, pref, power = m.x["x"], m.u["u"], m.tvp["pref"], m.aux["power"]   # the set-up model's own symbols
+    mpc = do_mpc.controller.MPC(m)
+    mpc.settings.n_horizon = N
+    mpc.settings.t_step = TS
+    mpc.settings.collocation_deg = 2
+    mpc.settings.store_full_solution = False
+    mpc.settings.nlpsol_opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+                                "ipopt.max_iter": settings.max_iter, "ipopt.tol": settings.tol,
+                                "ipopt.acceptable_tol": 1e3 * settings.tol, "ipopt.acceptable_iter": 2,
+                                "ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-8,
+                                "ipopt.warm_start_mult_bound_push": 1e-8, "ipopt.mu_init": 1e-4,
+                                "ipopt.nlp_scaling_method": "gradient-based"}
+    s = settings
+    lterm = s.w_power * ((power - pref) / p["rated_power"]) ** 2 + s.w_tower * (x[4] / 0.1) ** 2 \
+        + s.w_torsion * ((x[0] - x[1]) / 0.01) ** 2 + s.w_fine * (x[7] - p["pitch_min"]) ** 2
+    mpc.set_objective(lterm=lterm, mterm=0 * x[0])
+    mpc.set_rterm(u=s.w_voltage_move / p["voltage_limit"] ** 2)
+    lo = np.full(8, -np.inf)
+    hi = np.full(8, np.inf)
+    lo[5], hi[5] = -p["current_limit"], p["current_limit"]
+    lo[6], hi[6] = -p["pitch_rate_limit"], p["pitch_rate_limit"]
+    lo[7], hi[7] = p["pitch_min"], p["pitch_max"]
+    mpc.bounds["lower", "_x", "x"] = lo
+    mpc.bounds["upper", "_x", "x"] = hi
+    mpc.bounds["lower", "_u", "u"] = -p["voltage_limit"]
+    mpc.bounds["upper", "_u", "u"] = p["voltage_limit"]
+    mpc.scaling["_x", "x"] = STATE_SCALE
+    mpc.set_nl_cons("power_max", power / p["rated_power"], ub=1.0 + s.power_margin, soft_constraint=True,
+                    penalty_term_cons=s.w_slack)
+    tvp = mpc.get_tvp_template()
+    current = {"wind": 16.0, "pref": p["rated_power"]}
+
+    def tvp_fun(t_now):  # noqa: ANN001, ANN202
+        for k in range(N + 1):
+            tvp["_tvp", k, "wind"] = current["wind"]
+            tvp["_tvp", k, "pref"] = current["pref"]
+        return tvp
+    mpc.set_tvp_fun(tvp_fun)
+    mpc.setup()
+    ref_ctl = NmpcController(model, settings)
+    started = {"done": False}
+
+    def step(xk, v, u_prev):  # noqa: ANN001, ANN202
+        current["wind"], current["pref"] = v, float(ref_ctl.power_reference(np.array([v]))[0])
+        if not started["done"]:
+            mpc.x0 = xk
+            mpc.u0 = u_prev
+            mpc.set_initial_guess()
+            started["done"] = True
+        u_k = float(np.array(mpc.make_step(xk)).ravel()[0])
+        st = mpc.solver_stats
+        return u_k, int(st["iter_count"]), bool(st["success"])
+    return step
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--t-end", type=float, default=6.0, help="closed-loop duration, s (default 6)")
+    args = ap.parse_args(argv)
+    turbine = load_turbine()
+    model = control_model(turbine)
+    wind = turbulence(16.0, args.t_end + 1.0, seed=1, hub_height=turbine.turbine.hub_height, ti=0.14, dt=TS)
+    n = int(round(args.t_end / TS))
+    plant = ModelPlant(model, TS)
+    settings = NmpcSettings(sample_time=TS, horizon_steps=N, collocation_degree=2)
+    rows = {}
+    _, s_ipopt = ours(model, "ipopt")
+    rows["wecs-ocp IPOPT"] = closed_loop(s_ipopt, plant, model, wind, n)
+    rows["do-mpc IPOPT"] = closed_loop(do_mpc_controller(model, settings), plant, model, wind, n)
+    _, s_rti = ours(model, "rti")
+    rows["wecs-ocp RTI"] = closed_loop(s_rti, plant, model, wind, n)
+    P_r, V = model.params["rated_power"], model.params["voltage_limit"]
+    print(f"{n} samples of {TS * 1e3:g} ms, horizon {N} ({N * TS:g} s), 16 m/s TI 0.14 seed 1, control-model plant")
+    print(f"{'controller':16s} {'median ms':>10s} {'max ms':>9s} {'median/Ts':>10s} {'max/Ts':>8s} {'iters':>6s} "
+          f"{'fails':>6s} {'cl cost':>9s} {'P rms kW':>9s}")
+    for name, (t, it, pw, mv, fails) in rows.items():
+        cost = settings.w_power * np.sum(((pw - P_r) / P_r) ** 2) + settings.w_voltage_move * np.sum((mv / V) ** 2)
+        print(f"{name:16s} {np.median(t) * 1e3:10.2f} {np.max(t) * 1e3:9.1f} {np.median(t) / TS:10.2f} "
+              f"{np.max(t) / TS:8.2f} {np.median(it):6.0f} {fails:6d} {cost:9.3f} {np.sqrt(np.mean((pw - P_r) ** 2)) / 1e3:9.1f}")
+    ratio = np.median(rows["do-mpc IPOPT"][0]) / np.median(rows["wecs-ocp IPOPT"][0])
+    print(f"median solve time, do-mpc / wecs-ocp: {ratio:.2f}x")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,30 @@
+"""``wecs-ocp mpc``: the JSON contract and the error path."""
+import json
+
+from wecs_ocp.cli import main
+
+KEYS = ["power_mean_w", "power_rms_error_w", "power_max_w", "pitch_travel_deg", "pitch_rate_std_deg_s",
+        "motor_current_max_a", "tower_base_del_nm", "lss_del_nm", "blade_root_del_nm", "constraint_violation_max"]
+MPC_KEYS = ["solve_time_median_s", "solve_time_max_s", "iterations_median", "fallbacks"]
+
+
+def test_mpc_json_keys(capsys, tmp_path):
+    code = main(["mpc", "--mean-wind", "16", "--t-end", "1", "--seed", "1", "--plant", "model", "--horizon", "20",
+                 "--controller", "both", "--json", "--plot", str(tmp_path)])
+    assert code == 0
+    out = json.loads(capsys.readouterr().out)
+    for k in ("sample_time_s", "horizon_s", "plant_preset", "estimator", "preview"):
+        assert k in out
+    assert out["plant_preset"] == "model" and out["estimator"] == "ekf" and out["preview"] == "persistence"
+    assert out["horizon_s"] == 1.0
+    for k in KEYS:
+        assert k in out["mpc"] and k in out["pi"]
+    for k in MPC_KEYS:
+        assert k in out["mpc"]
+    assert any(p.suffix == ".png" for p in tmp_path.iterdir())
+
+
+def test_mpc_bad_input_is_one_line_and_exit_2(capsys):
+    assert main(["mpc", "--t-end", "-1", "--json"]) == 2
+    err = capsys.readouterr().err
+    assert "t-end" in err and len(err.strip().splitlines()) == 1

@@ -1,0 +1,9 @@
+import pytest
+
+from wecs_ocp.mpc.model import control_model
+
+
+@pytest.fixture(scope="session")
+def cmodel(turbine):
+    """The control model of the shipped turbine (its elastic surface is computed once, ~7 s)."""
+    return control_model(turbine)

@@ -1,0 +1,90 @@
+"""The NMPC: hard constraints, tracking against the PI with no mismatch, determinism, forced infeasibility."""
+import numpy as np
+import pytest
+
+from wecs_ocp.errors import MpcError
+from wecs_ocp.mpc.closed_loop import ClosedLoopSettings, metrics, run_closed_loop
+from wecs_ocp.mpc.nmpc import MpcSolveError, NmpcController, NmpcSettings
+from wecs_ocp.wind import step, turbulence
+
+SETTINGS = NmpcSettings(horizon_steps=30, collocation_degree=2)
+
+
+@pytest.fixture(scope="module")
+def nmpc(cmodel):
+    return NmpcController(cmodel, SETTINGS)
+
+
+def test_step_keeps_hard_constraints_in_its_plan(cmodel, nmpc):
+    nmpc.reset()
+    x, v = cmodel.steady_state(14.0, power=750e3)
+    st = nmpc.step(x, 18.0)   # a gust the servo cannot follow at once: constraints become active
+    p = cmodel.params
+    assert st.success and st.iterations > 0 and st.solve_time > 0
+    assert np.all(np.abs(st.plan_u) <= p["voltage_limit"] + 1e-6)
+    X = st.plan_x[1:]
+    assert np.all(np.abs(X[:, cmodel.index("current")]) <= p["current_limit"] + 1e-4)
+    assert np.all(np.abs(X[:, cmodel.index("pitch_rate")]) <= p["pitch_rate_limit"] + 1e-6)
+    assert np.all((X[:, cmodel.index("pitch")] >= p["pitch_min"] - 1e-6) & (X[:, cmodel.index("pitch")] <= p["pitch_max"] + 1e-6))
+    assert np.max(X[:, cmodel.index("pitch_rate")]) > 0.9 * p["pitch_rate_limit"]   # the rate limit is reached
+
+
+def test_forced_infeasibility_names_the_constraint_and_falls_back(cmodel, nmpc):
+    nmpc.reset()
+    x, v = cmodel.steady_state(16.0, power=750e3)
+    nmpc.step(x, 16.0)   # a plan to fall back on
+    bad = x.copy()
+    bad[cmodel.index("pitch")] = cmodel.params["pitch_max"] + 0.1   # beyond reach within one sample
+    with pytest.raises(MpcError) as info:
+        nmpc.step(bad, 16.0)
+    err = info.value
+    assert isinstance(err, MpcSolveError) and err.fallback is not None and err.fallback.fallback
+    assert any("pitch" in v for v in err.violations), err.violations
+    assert "pitch" in str(err)
+
+
+def test_closed_loop_records_the_fallback(turbine, cmodel, nmpc, monkeypatch):
+    """A solver failure in closed loop: the shifted plan is applied and the event recorded."""
+    calls = {"n": 0}
+    original = nmpc.step
+
+    def failing(x, preview):
+        calls["n"] += 1
+        if calls["n"] == 5:
+            raise MpcSolveError("forced", "Infeasible_Problem_Detected", ["pitch k=1"], nmpc._fallback())
+        return original(x, preview)
+    monkeypatch.setattr(nmpc, "step", failing)
+    s = ClosedLoopSettings(plant="model", nmpc=SETTINGS)
+    r = run_closed_loop(turbine, step(16.0, 16.5, 0.1, 2.0), 0.5, "mpc", s, model=cmodel, nmpc=nmpc)
+    assert len(r.fallbacks) == 1 and r.fallbacks[0][1] == "Infeasible_Problem_Detected"
+    assert metrics(r)["fallbacks"] == 1
+
+
+def test_tracks_a_step_to_rated_better_than_the_pi_without_mismatch(turbine, cmodel, nmpc):
+    """Against its own model (full state, perfect preview): a wind step from below rated to 15 m/s."""
+    wind = step(11.5, 15.0, 0.5, 8.0, rise=0.5)
+    res = {}
+    for ctl, est, prev in (("mpc", "full-state", "perfect"), ("pi", "full-state", "persistence")):
+        s = ClosedLoopSettings(plant="model", estimator=est, preview=prev, nmpc=SETTINGS)
+        r = run_closed_loop(turbine, wind, 6.0, ctl, s, model=cmodel, nmpc=nmpc if ctl == "mpc" else None)
+        res[ctl] = metrics(r)
+    assert res["mpc"]["power_rms_error_w"] < res["pi"]["power_rms_error_w"]
+    assert res["mpc"]["constraint_violation_max"] < 1e-2
+
+
+def test_seeded_closed_loop_is_deterministic_and_keeps_constraints(turbine, cmodel):
+    """10 s of seeded turbulence against the control model with the EKF (0.5 s horizon), and its
+    first 3 s again: identical samples."""
+    wind = turbulence(16.0, 11.0, seed=3, hub_height=turbine.turbine.hub_height, ti=0.14)
+    short = NmpcSettings(horizon_steps=10, collocation_degree=2)
+    s = ClosedLoopSettings(plant="model", nmpc=short)
+    ctl = NmpcController(cmodel, short)
+    a = run_closed_loop(turbine, wind, 10.0, "mpc", s, model=cmodel, nmpc=ctl)
+    b = run_closed_loop(turbine, wind, 3.0, "mpc", s, model=cmodel, nmpc=ctl)
+    n = len(b.data["time"])
+    assert len(a.data["time"]) == 200 and n == 60
+    for k in ("power", "pitch", "command", "wind_estimate"):
+        np.testing.assert_array_equal(a.data[k][:n], b.data[k])
+    m = metrics(a)
+    assert m["constraint_violation_max"] < 2e-2
+    assert m["motor_current_max_a"] <= cmodel.params["current_limit"] * 1.02

@@ -1,0 +1,102 @@
+"""``wecs-ocp mpc``: the NMPC and the PI baseline in closed loop against the full turbine."""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import ParameterError
+from .common import add_json, add_turbine, emit_json, turbine_from
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("mpc", help="closed loop: nonlinear MPC of the pitch servo and/or the PI baseline",
+                       description="Run the NMPC (IPOPT) and/or the gain-scheduled PI pitch controller against the full "
+                                   "turbine (dq preset by default) in IEC normal turbulence or an extreme operating gust, "
+                                   "with sample and hold, and print power, pitch, current, DEL and solver metrics.")
+    p.add_argument("--mean-wind", type=float, default=16.0, help="mean hub-height wind, m/s (default 16)")
+    p.add_argument("--ti", type=float, default=0.14, help="turbulence intensity (default 0.14)")
+    p.add_argument("--t-end", type=float, default=120.0, help="duration, s (default 120)")
+    p.add_argument("--seed", type=int, default=1, help="turbulence seed (default 1)")
+    p.add_argument("--wind", choices=("turbulence", "eog"), default="turbulence",
+                   help="IEC normal turbulence (default) or the extreme operating gust at t-end/4")
+    p.add_argument("--controller", choices=("mpc", "pi", "both"), default="both", help="which controller(s) to run")
+    p.add_argument("--plant", choices=("dq", "paper", "model"), default="dq",
+                   help="plant: full turbine with dq (default) or abc generator, or the control model itself")
+    p.add_argument("--estimator", choices=("ekf", "full-state"), default="ekf", help="MPC state: EKF (default) or full state")
+    p.add_argument("--preview", choices=("persistence", "perfect"), default="persistence",
+                   help="MPC wind over the horizon: the estimate held (default) or the true future wind")
+    p.add_argument("--sample-time", type=float, default=0.05, help="sample time, s (default 0.05)")
+    p.add_argument("--horizon", type=int, default=40, help="horizon, samples (default 40)")
+    p.add_argument("--solver", choices=("ipopt", "rti"), default="ipopt", help="full IPOPT solve (default) or one SQP step")
+    p.add_argument("--plot", metavar="DIR", default=None, help="write time-series figures (PNG) to the folder DIR")
+    add_turbine(p)
+    add_json(p)
+    p.set_defaults(handler=run_mpc)
+
+
+def _wind(args: argparse.Namespace, hub_height: float, diameter: float, dt: float):  # noqa: ANN202
+    from ..wind import extreme_operating_gust, turbulence
+    if args.wind == "eog":
+        return extreme_operating_gust(args.mean_wind, args.t_end / 4, args.t_end + 1.0, rotor_diameter=diameter,
+                                      hub_height=hub_height, dt=dt)
+    return turbulence(args.mean_wind, args.t_end + 1.0, seed=args.seed, hub_height=hub_height, ti=args.ti, dt=dt)
+
+
+def run_mpc(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from ..mpc.baseline import PiSettings
+    from ..mpc.closed_loop import ClosedLoopSettings, metrics, run_closed_loop
+    from ..mpc.model import control_model
+    from ..mpc.nmpc import NmpcController, NmpcSettings
+
+    if not (args.t_end > 0 and args.mean_wind > 0 and args.sample_time > 0):
+        raise ParameterError(f"--t-end, --mean-wind and --sample-time must be positive, got {args.t_end}, "
+                             f"{args.mean_wind}, {args.sample_time}")
+    plot_dir = Path(args.plot) if args.plot else None
+    if plot_dir is not None and not plot_dir.is_dir():
+        raise ParameterError(f"--plot {args.plot}: not an existing folder; create it first")
+    turbine = turbine_from(args)
+    settings = ClosedLoopSettings(plant=args.plant, estimator=args.estimator, preview=args.preview,
+                                  nmpc=NmpcSettings(sample_time=args.sample_time, horizon_steps=args.horizon,
+                                                    collocation_degree=2, solver=args.solver),
+                                  pi=PiSettings(sample_time=args.sample_time))
+    wind = _wind(args, turbine.turbine.hub_height, 2 * turbine.rotor_radius, args.sample_time)
+    model = control_model(turbine)
+    which = ["mpc", "pi"] if args.controller == "both" else [args.controller]
+    out: dict[str, Any] = {"sample_time_s": args.sample_time, "horizon_s": args.sample_time * args.horizon,
+                           "plant_preset": args.plant, "estimator": args.estimator, "preview": args.preview,
+                           "wind": wind.description, "t_end_s": args.t_end, "solver": args.solver}
+    results = {}
+    for name in which:
+        bar = tqdm(total=round(args.t_end / args.sample_time), desc=f"{name} vs {args.plant}", unit="sample", leave=False,
+                   disable=None)
+
+        def progress(t: float, t_end: float, bar: tqdm = bar) -> None:
+            bar.update(1)
+        nmpc = NmpcController(model, settings.nmpc) if name == "mpc" else None
+        results[name] = run_closed_loop(turbine, wind, args.t_end, name, settings, model=model, nmpc=nmpc,
+                                        progress=progress)
+        bar.close()
+        out[name] = metrics(results[name])
+    if plot_dir is not None:
+        from ..mpc.plots import plot_time_series
+        out["plots"] = [str(p) for p in plot_time_series(results, plot_dir)]
+    if args.json:
+        emit_json(out)
+        return 0
+    print(f"closed loop, {wind.description}, {args.t_end:g} s, plant {args.plant}, T_s {args.sample_time * 1e3:g} ms, "
+          f"horizon {out['horizon_s']:g} s, estimator {args.estimator}, preview {args.preview}")
+    keys = list(out[which[0]].keys())
+    print(f"  {'metric':28s}" + "".join(f"{n:>16s}" for n in which))
+    for k in keys:
+        vals = [out[n].get(k, float("nan")) for n in which]
+        print(f"  {k:28s}" + "".join(f"{v:16.5g}" if isinstance(v, float | int) and np.isfinite(v) else f"{'-':>16s}"
+                                      for v in vals))
+    for n in which:
+        for t, status, why in results[n].fallbacks[:5]:
+            print(f"  fallback at t = {t:.2f} s: {status}; {'; '.join(why)}")
+    return 0

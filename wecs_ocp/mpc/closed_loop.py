@@ -1,0 +1,240 @@
+"""Closed loop: the NMPC or the PI baseline against the full turbine, sample and hold, and its metrics.
+
+Each sample k (t_k = k T_s): the plant is measured at t_k; the controller computes its command
+(the MPC: EKF update, solve, EKF prediction; the PI: from the measured power); the plant is
+integrated over [t_k, t_k+1] with the command held and the wind linear between its values at
+t_k and t_k+1 (:class:`~.plant.SampledPlant`). Both controllers start from the same steady
+state at the first wind sample and the pitch that gives rated power there (the control model's).
+
+Metrics (:func:`metrics`, the keys of ``wecs-ocp mpc --json``): power mean, RMS error against
+rated and maximum; pitch travel (sum of |delta beta|, deg) and the standard deviation of the
+pitch rate (deg/s); the largest motor current (A, any blade); damage-equivalent loads by
+rainflow counting (the ``rainflow`` package, ASTM E1049-85, half cycles counted as 0.5) of the
+tower-base fore-aft moment and the low-speed-shaft torque (Woehler exponent m = 4) and the
+blade-1 root flapwise moment (m = 10): DEL = (sum_i n_i S_i^m / N_eq)^(1/m) with S_i the cycle
+ranges and N_eq the run's duration in seconds (a 1 Hz equivalent load); the largest constraint
+violation as a fraction of its limit (voltage, current, pitch range, pitch rate; 0 if none);
+for the MPC the solve time (median, maximum), the median iteration count and the fallbacks.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..model.turbine import build_model
+from ..parameters import Turbine
+from ..wind import WindSeries
+from .baseline import GainScheduledPi, PiSettings
+from .estimator import ExtendedKalmanFilter
+from .model import MEASUREMENTS, ControlModel, control_model
+from .nmpc import MpcSolveError, MpcStep, NmpcController, NmpcSettings
+from .plant import ModelPlant, PlantSample, SampledPlant
+
+COLUMNS = ("time", "wind", "power", "generator_speed", "rotor_speed", "pitch", "pitch_rate", "current", "current_max",
+           "voltage", "command", "tower_top_acc", "tower_base_moment", "lss_torque", "blade_root_moment", "wind_estimate")
+
+
+@dataclass(frozen=True)
+class ClosedLoopSettings:
+    """Closed-loop options.
+
+    Attributes
+    ----------
+    plant : {"dq", "paper", "model"}
+        The plant: the full turbine (dq or abc generator) or the control model itself (no mismatch).
+    estimator : {"ekf", "full-state"}
+        The MPC's state: the EKF on the measurements, or the plant's states mapped to the model's
+        (with the true hub wind).
+    preview : {"persistence", "perfect"}
+        The MPC's wind over the horizon: the current estimate held, or the true future hub wind.
+    nmpc : NmpcSettings; pi : PiSettings
+    """
+
+    plant: str = "dq"
+    estimator: str = "ekf"
+    preview: str = "persistence"
+    nmpc: NmpcSettings = field(default_factory=NmpcSettings)
+    pi: PiSettings = field(default_factory=PiSettings)
+
+    def __post_init__(self) -> None:
+        for label, value, allowed in (("plant", self.plant, ("dq", "paper", "model")),
+                                      ("estimator", self.estimator, ("ekf", "full-state")),
+                                      ("preview", self.preview, ("persistence", "perfect"))):
+            if value not in allowed:
+                raise ParameterError(f"ClosedLoopSettings: {label} '{value}' is not known; expected one of "
+                                     f"{', '.join(allowed)}")
+        if abs(self.nmpc.sample_time - self.pi.sample_time) > 1e-12:
+            raise ParameterError(f"ClosedLoopSettings: the MPC and PI sample times differ ({self.nmpc.sample_time} s, "
+                                 f"{self.pi.sample_time} s); give both the same")
+
+    @property
+    def sample_time(self) -> float:
+        return self.nmpc.sample_time
+
+
+@dataclass(frozen=True)
+class ClosedLoopResult:
+    """One closed-loop run: ``data[name]`` arrays over the samples (:data:`COLUMNS`, SI), the
+    controller, the MPC steps' statistics and the fallback events (time, status, violations)."""
+
+    controller: str
+    data: dict[str, np.ndarray]
+    settings: ClosedLoopSettings
+    solve_times: np.ndarray
+    iterations: np.ndarray
+    fallbacks: list[tuple[float, str, tuple[str, ...]]]
+    limits: dict[str, float]
+    rated_power: float
+
+
+def _plant(turbine: Turbine, settings: ClosedLoopSettings, controller: str, model: ControlModel) -> SampledPlant | ModelPlant:
+    pitch_input = "voltage" if controller == "mpc" else "angle"
+    if settings.plant == "model":
+        return ModelPlant(model, settings.sample_time, pitch_input=pitch_input)
+    return SampledPlant(build_model(turbine, settings.plant, pitch_input=pitch_input), settings.sample_time)
+
+
+def run_closed_loop(turbine: Turbine, wind: WindSeries, t_end: float, controller: str = "mpc",
+                    settings: ClosedLoopSettings | None = None, *, model: ControlModel | None = None,
+                    nmpc: NmpcController | None = None,
+                    progress: Callable[[float, float], None] | None = None) -> ClosedLoopResult:
+    """Run one controller against the plant over ``t_end`` seconds of ``wind``.
+
+    Parameters
+    ----------
+    turbine : Turbine
+    wind : WindSeries
+        Hub-height wind (m/s).
+    t_end : float (s)
+    controller : {"mpc", "pi"}
+    settings : ClosedLoopSettings, optional
+    model : ControlModel, optional
+        The control model (built if not given, about 7 s).
+    nmpc : NmpcController, optional
+        A controller to reuse (its NLP is built once; it is reset here).
+    progress : callable(t, t_end), optional
+        Called after each sample.
+
+    Raises
+    ------
+    ParameterError
+        Unknown controller, t_end not positive.
+    SimulationError
+        The plant integration failed.
+    """
+    s = settings or ClosedLoopSettings()
+    if controller not in ("mpc", "pi"):
+        raise ParameterError(f"run_closed_loop: controller '{controller}' is not known; expected 'mpc' or 'pi'")
+    if not t_end > 0:
+        raise ParameterError(f"run_closed_loop: t_end must be positive, got {t_end}")
+    cm = model or control_model(turbine)
+    Ts = s.sample_time
+    n = int(round(t_end / Ts))
+    times = Ts * np.arange(n + 1)
+    v = wind(times)
+    plant = _plant(turbine, s, controller, cm)
+    x_eq, _ = cm.steady_state(float(v[0]), power=cm.params["rated_power"]) if v[0] > 12.3 else \
+        cm.steady_state(float(v[0]), pitch=cm.params["pitch_min"])
+    pitch0 = float(np.clip(x_eq[cm.index("pitch")], cm.params["pitch_min"], cm.params["pitch_max"]))
+    x, command = plant.initial_state(float(v[0]), pitch0)
+    rows: list[list[float]] = []
+    solve_times: list[float] = []
+    iterations: list[int] = []
+    fallbacks: list[tuple[float, str, tuple[str, ...]]] = []
+    if controller == "mpc":
+        mpc = nmpc or NmpcController(cm, s.nmpc)
+        mpc.reset()
+        mpc._u_prev = command
+        ekf = ExtendedKalmanFilter(cm, Ts, plant.full_state(x, command, float(v[0])), float(v[0])) \
+            if s.estimator == "ekf" else None
+        N = mpc.settings.horizon_steps
+    else:
+        pi = GainScheduledPi(cm, s.pi, pitch0=pitch0)
+    for k in range(n):
+        meas: PlantSample = plant.sample(x, command, float(v[k]))
+        wind_est = float(v[k])
+        if controller == "mpc":
+            if ekf is not None:
+                y = np.array([getattr(meas, name) for name in MEASUREMENTS])
+                ekf.update(y, meas.voltage)
+                x_est, wind_est = ekf.state, ekf.wind
+            else:
+                x_est = plant.full_state(x, command, float(v[k]))
+            preview = wind(times[k] + Ts * np.arange(N)) if s.preview == "perfect" else wind_est
+            try:
+                step: MpcStep = mpc.step(x_est, preview)
+                solve_times.append(step.solve_time)
+                iterations.append(step.iterations)
+            except MpcSolveError as exc:
+                fallbacks.append((float(times[k]), exc.status, tuple(exc.violations[:3])))
+                if exc.fallback is not None:
+                    step = exc.fallback
+                else:
+                    step = MpcStep(u=command, plan_x=np.zeros((0, cm.nx)), plan_u=np.array([command]), status=exc.status,
+                                   success=False, iterations=0, solve_time=0.0, cost=float("nan"), fallback=True)
+            command = step.u
+            if ekf is not None:
+                ekf.predict(command)
+        else:
+            command = pi.step(meas.power)
+        rows.append([times[k], v[k], meas.power, meas.generator_speed, meas.rotor_speed, meas.pitch, meas.pitch_rate,
+                     meas.current, meas.current_max, meas.voltage, command, meas.tower_top_acc, meas.tower_base_moment,
+                     meas.lss_torque, meas.blade_root_moment, wind_est])
+        x = plant.step(x, command, float(v[k]), float(v[k + 1]))
+        if progress is not None:
+            progress(float(times[k + 1]), float(times[-1]))
+    arr = np.array(rows)
+    p = cm.params
+    limits = {k: p[k] for k in ("voltage_limit", "current_limit", "pitch_min", "pitch_max", "pitch_rate_limit")}
+    return ClosedLoopResult(controller=controller, data={c: arr[:, j] for j, c in enumerate(COLUMNS)}, settings=s,
+                            solve_times=np.array(solve_times), iterations=np.array(iterations, dtype=float),
+                            fallbacks=fallbacks, limits=limits, rated_power=p["rated_power"])
+
+
+def damage_equivalent_load(signal: np.ndarray, m: float, n_eq: float) -> float:
+    """(sum n_i S_i^m / n_eq)^(1/m) over the rainflow cycles (ranges S_i, counts n_i) of ``signal``."""
+    import rainflow
+
+    if len(signal) < 3 or not np.all(np.isfinite(signal)):
+        return float("nan")
+    total = sum(count * rng**m for rng, count in rainflow.count_cycles(np.asarray(signal, dtype=float)))
+    return float((total / n_eq) ** (1.0 / m))
+
+
+def constraint_violation(result: ClosedLoopResult) -> float:
+    """The largest violation of the servo's limits, as a fraction of the limit (0: none)."""
+    d, lim = result.data, result.limits
+    span = lim["pitch_max"] - lim["pitch_min"]
+    parts = [np.abs(d["voltage"]) / lim["voltage_limit"] - 1, d["current_max"] / lim["current_limit"] - 1,
+             np.abs(d["pitch_rate"]) / lim["pitch_rate_limit"] - 1, (lim["pitch_min"] - d["pitch"]) / span,
+             (d["pitch"] - lim["pitch_max"]) / span]
+    return float(max(0.0, *(float(np.max(q)) for q in parts)))
+
+
+def metrics(result: ClosedLoopResult) -> dict[str, float | int]:
+    """The metrics of the module docstring, by their ``--json`` keys (SI; pitch in deg)."""
+    d = result.data
+    duration = float(d["time"][-1] - d["time"][0] + result.settings.sample_time)
+    power = d["power"]
+    out: dict[str, float | int] = {
+        "power_mean_w": float(np.mean(power)),
+        "power_rms_error_w": float(np.sqrt(np.mean((power - result.rated_power) ** 2))),
+        "power_max_w": float(np.max(power)),
+        "pitch_travel_deg": float(np.degrees(np.sum(np.abs(np.diff(d["pitch"]))))),
+        "pitch_rate_std_deg_s": float(np.degrees(np.std(d["pitch_rate"]))),
+        "motor_current_max_a": float(np.max(d["current_max"])),
+        "tower_base_del_nm": damage_equivalent_load(d["tower_base_moment"], 4, duration),
+        "lss_del_nm": damage_equivalent_load(d["lss_torque"], 4, duration),
+        "blade_root_del_nm": damage_equivalent_load(d["blade_root_moment"], 10, duration),
+        "constraint_violation_max": constraint_violation(result),
+    }
+    if result.controller == "mpc":
+        st = result.solve_times
+        out.update(solve_time_median_s=float(np.median(st)) if st.size else float("nan"),
+                   solve_time_max_s=float(np.max(st)) if st.size else float("nan"),
+                   iterations_median=float(np.median(result.iterations)) if st.size else float("nan"),
+                   fallbacks=len(result.fallbacks))
+    return out

@@ -1,0 +1,107 @@
+"""Extended Kalman filter on the control model, with the rotor-effective wind speed as a state.
+
+Augmented state z = (x, V): the eight states of :mod:`.model` and the rotor-effective wind V,
+a random walk. Prediction over one sample with the held voltage: x+ = F(x, u, V) (RK4 with
+ten steps), V+ = V; covariance P+ = A P A^T + Q with A = dF/dz (exact, CasADi). Update with
+the measurements of :data:`~.model.MEASUREMENTS` (generator speed, pitch, motor current,
+tower-top fore-aft acceleration, electrical power).
+
+The wind is observable through the power (and the tower acceleration): at a fixed rotor speed
+the electrical power is the aerodynamic torque less the losses, so the filter's wind is the
+speed at which the control model's surface gives the measured power: it absorbs the model's
+power error too (the model's offset-free correction, as a disturbance state does).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..errors import ParameterError
+from .model import MEASUREMENTS, STATE_UNITS, ControlModel
+
+
+@dataclass(frozen=True)
+class EkfSettings:
+    """Noise settings (standard deviations, SI units per sample).
+
+    Attributes
+    ----------
+    process_std : (8,) tuple
+        Process noise of the model states per sample.
+    wind_std : float (m/s)
+        Random-walk step of the wind per sample.
+    measurement_std : (5,) tuple
+        Generator speed (rad/s), pitch (rad), current (A), tower-top acceleration (m/s^2), power (W).
+    rk4_steps : int
+    """
+
+    process_std: tuple[float, ...] = (1e-3, 1e-3, 1e-5, 1e-4, 1e-3, 0.5, 1e-3, 1e-4)
+    wind_std: float = 0.1
+    measurement_std: tuple[float, ...] = (0.05, 1e-3, 0.5, 0.02, 3e4)
+    rk4_steps: int = 10
+
+    def __post_init__(self) -> None:
+        if len(self.process_std) != len(STATE_UNITS) or len(self.measurement_std) != len(MEASUREMENTS):
+            raise ParameterError(f"EkfSettings: expected {len(STATE_UNITS)} process and {len(MEASUREMENTS)} "
+                                 f"measurement standard deviations, got {len(self.process_std)} and "
+                                 f"{len(self.measurement_std)}")
+        if min(*self.process_std, self.wind_std, *self.measurement_std) <= 0:
+            raise ParameterError("EkfSettings: every standard deviation must be positive")
+
+
+class ExtendedKalmanFilter:
+    """EKF of the control model (see the module docstring).
+
+    Parameters
+    ----------
+    model : ControlModel
+    sample_time : float (s)
+    x0 : (8,) array; wind0 : float (m/s)
+        Initial estimate.
+    settings : EkfSettings, optional
+    """
+
+    name = "ekf"
+
+    def __init__(self, model: ControlModel, sample_time: float, x0: np.ndarray, wind0: float,
+                 settings: EkfSettings | None = None) -> None:
+        s = settings or EkfSettings()
+        self.model, self.settings = model, s
+        nx = model.nx
+        F = model.rk4(sample_time, s.rk4_steps)
+        z, u = ca.SX.sym("z", nx + 1), ca.SX.sym("u")
+        zn = ca.vertcat(F(z[:nx], u, z[nx]), z[nx])
+        rows = [model.output_index(n) for n in MEASUREMENTS]
+        y = model.output(z[:nx], u, z[nx])[rows]
+        self._predict = ca.Function("ekf_predict", [z, u], [zn, ca.jacobian(zn, z)])
+        self._measure = ca.Function("ekf_measure", [z, u], [y, ca.jacobian(y, z)])
+        self.z = np.concatenate([np.asarray(x0, dtype=float), [wind0]])
+        self.P = np.diag(np.concatenate([np.square(s.process_std) * 100, [1.0]]))
+        self.Q = np.diag(np.concatenate([np.square(s.process_std), [s.wind_std**2]]))
+        self.R = np.diag(np.square(s.measurement_std))
+
+    @property
+    def state(self) -> np.ndarray:
+        return self.z[:-1].copy()
+
+    @property
+    def wind(self) -> float:
+        return float(self.z[-1])
+
+    def update(self, measurement: np.ndarray, u: float) -> None:
+        """Correct with the measurements (5,) at the current instant (``u``: the voltage applied)."""
+        y, H = (np.array(v) for v in self._measure(self.z, u))
+        S = H @ self.P @ H.T + self.R
+        K = np.linalg.solve(S, H @ self.P).T
+        self.z = self.z + K @ (np.asarray(measurement, dtype=float) - y.ravel())
+        I_KH = np.eye(len(self.z)) - K @ H
+        self.P = I_KH @ self.P @ I_KH.T + K @ self.R @ K.T   # Joseph form
+        self.z[-1] = max(self.z[-1], 1.0)
+
+    def predict(self, u: float) -> None:
+        """Propagate over one sample with the voltage ``u`` held."""
+        zn, A = (np.array(v) for v in self._predict(self.z, u))
+        self.z = zn.ravel()
+        self.P = A @ self.P @ A.T + self.Q

@@ -1,0 +1,360 @@
+"""Nonlinear MPC of the collective pitch servo (motor voltage), direct collocation, IPOPT.
+
+Formulation (one NLP built once, re-solved each sample with new parameters):
+
+- stages k = 0..N-1 of the sample time T_s; states X_0..X_N of the control model
+  (:mod:`.model`), voltages U_0..U_{N-1} held over a stage, slacks S_k >= 0 of the soft
+  constraints; inside each stage three Radau IIA collocation points (order 5, L-stable: the
+  model's fastest mode, the generator side on its slip curve at -320 1/s, is 16 times faster
+  than a 50 ms stage; explicit multiple shooting needed ten RK4 steps per stage and was about
+  a hundred times slower per IPOPT iteration);
+- parameters: the state estimate x_0, the wind preview V_0..V_{N-1}, the power references,
+  the previous voltage and pitch rate (for the first move penalties);
+- cost: sum over k of
+  w_power ((P_{k+1} - P_ref,k) / P_rated)^2 + w_voltage_move ((U_k - U_{k-1}) / V_lim)^2
+  + w_rate_move ((rate_{k+1} - rate_k) / rate_lim)^2 + w_tower (v_t,k+1 / 0.1 m/s)^2
+  + w_torsion ((omega_r - omega_g)_{k+1} / 0.01 rad/s)^2 + w_fine ((beta_{k+1} - beta_min) / 1 rad)^2
+  + w_slack (S_k + S_k^2); P_ref,k = min(P_rated, P at fine pitch at V_k), so that the power
+  term holds rated power above rated wind and fine pitch below it;
+- hard constraints: |U| <= V_lim, |i| <= I_lim, beta_min <= beta <= beta_max, |rate| <= rate_lim
+  on X_1..X_N (X_0 is the estimate, left free of bounds);
+- soft constraints: P <= (1 + power_margin) P_rated + S P_rated, omega_r <= omega_max + S (0.01 rad/s).
+
+Warm start: the previous solution shifted by one stage (the last stage repeated) and its
+multipliers, with IPOPT's ``warm_start_init_point``; when that solve fails, one retry from the
+same guess with IPOPT's default (cold) barrier start, within the same step. ``solver="rti"`` is the real-time
+iteration: one SQP step of CasADi's ``sqpmethod`` (exact Hessian) with the ``qrqp`` (or OSQP)
+QP solver from the shifted solution; it succeeds whenever its step is finite.
+
+A failed solve raises :class:`MpcSolveError` (an :class:`~wecs_ocp.errors.MpcError`) that names
+the violated constraints and carries the fallback: the previous plan shifted by one stage.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+
+import casadi as ca
+import numpy as np
+
+from ..errors import MpcError, ParameterError
+from .model import STATES, ControlModel
+
+#: the NLP's variables are (state - offset) / scale; typical deviations (SI) of omega_r, omega_g
+#: (about the synchronous speed, set per model), theta, x_t, v_t, current, rate, pitch. The power
+#: depends on the generator slip so steeply (750 kW per 0.0015 rad/s) that the speeds need it.
+STATE_SCALE = np.array([0.01, 0.01, 4e-3, 0.1, 0.1, 10.0, 0.1, 0.3])
+IPOPT_SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+
+@dataclass(frozen=True)
+class NmpcSettings:
+    """Settings of the NMPC (SI units).
+
+    Attributes
+    ----------
+    sample_time : float (s)
+    horizon_steps : int
+        N; the horizon is N T_s.
+    collocation_degree : int
+        Radau collocation points per stage (2: order 3, 3: order 5).
+    w_power, w_voltage_move, w_rate_move, w_tower, w_torsion, w_fine, w_slack : float (-)
+        Cost weights (see the module docstring for the normalisations).
+    power_margin : float (-)
+        Soft upper power limit (1 + margin) x rated.
+    rotor_speed_max : float (rad/s)
+        Soft limit of the rotor speed (default 2 % over synchronous at the rotor, set by the controller).
+    solver : {"ipopt", "rti"}
+    qp_solver : {"qrqp", "osqp"}
+        The QP solver of the real-time iteration (both ship with the CasADi wheel; OSQP needs a
+        convex QP and the exact Hessian of this NLP is not always one).
+    max_iter : int
+        IPOPT iteration limit.
+    tol : float
+        IPOPT tolerance (its acceptable tolerance is 1000 times larger, after 2 iterations).
+    """
+
+    sample_time: float = 0.05
+    horizon_steps: int = 40
+    collocation_degree: int = 3
+    w_power: float = 1.0
+    w_voltage_move: float = 1e-2
+    w_rate_move: float = 1e-2
+    w_tower: float = 1e-2
+    w_torsion: float = 1e-3
+    w_fine: float = 1e-4
+    w_slack: float = 1e2
+    power_margin: float = 0.1
+    rotor_speed_max: float | None = None
+    solver: str = "ipopt"
+    qp_solver: str = "qrqp"
+    max_iter: int = 50
+    tol: float = 1e-5
+
+    def __post_init__(self) -> None:
+        if not (self.sample_time > 0 and self.horizon_steps >= 2 and 1 <= self.collocation_degree <= 5):
+            raise ParameterError(f"NmpcSettings: need sample_time > 0, horizon_steps >= 2, collocation_degree in 1..5; "
+                                 f"got {self.sample_time}, {self.horizon_steps}, {self.collocation_degree}")
+        if self.qp_solver not in ("osqp", "qrqp"):
+            raise ParameterError(f"NmpcSettings: qp_solver '{self.qp_solver}' is not known; expected 'osqp' or 'qrqp'")
+        if self.solver not in ("ipopt", "rti"):
+            raise ParameterError(f"NmpcSettings: solver '{self.solver}' is not known; expected 'ipopt' or 'rti'")
+
+    @property
+    def horizon(self) -> float:
+        return self.sample_time * self.horizon_steps
+
+
+@dataclass(frozen=True)
+class MpcStep:
+    """One NMPC solve: the first voltage ``u`` (V), the plan (states (N+1, 8), voltages (N,)),
+    solver status, success, iteration count, solve time (s, wall clock of the solver call),
+    cost, and whether it is a fallback (the shifted previous plan)."""
+
+    u: float
+    plan_x: np.ndarray
+    plan_u: np.ndarray
+    status: str
+    success: bool
+    iterations: int
+    solve_time: float
+    cost: float
+    fallback: bool = False
+    violations: tuple[str, ...] = field(default=())
+
+
+class MpcSolveError(MpcError):
+    """The NLP was infeasible or IPOPT failed; ``violations`` names the violated constraints,
+    ``fallback`` is the shifted previous plan as an :class:`MpcStep` (or None before the first plan)."""
+
+    def __init__(self, message: str, status: str, violations: list[str], fallback: MpcStep | None) -> None:
+        super().__init__(message)
+        self.status = status
+        self.violations = violations
+        self.fallback = fallback
+
+
+class NmpcController:
+    """The stateful NMPC: ``step(x_est, preview) -> MpcStep`` (see the module docstring).
+
+    Parameters
+    ----------
+    model : ControlModel
+    settings : NmpcSettings
+    """
+
+    def __init__(self, model: ControlModel, settings: NmpcSettings | None = None) -> None:
+        self.model = model
+        s = settings or NmpcSettings()
+        if s.rotor_speed_max is None:
+            s = replace(s, rotor_speed_max=1.02 * model.params["omega_sync"])
+        self.settings = s
+        self._offset = np.zeros(model.nx)
+        self._offset[[model.index("omega_r"), model.index("omega_g")]] = model.params["omega_sync"]
+        self._build()
+        self._prev: dict[str, np.ndarray] | None = None
+        self._last: MpcStep | None = None
+        self._u_prev = 0.0
+
+    # ---- NLP ---------------------------------------------------------------------------------
+    def _build(self) -> None:
+        m, s, p = self.model, self.settings, self.model.params
+        N, nx, d, h = s.horizon_steps, m.nx, s.collocation_degree, s.sample_time
+        tau = [0.0, *ca.collocation_points(d, "radau")]
+        C = np.zeros((d + 1, d + 1))   # C[r, j]: derivative of the r-th Lagrange polynomial at tau_j
+        for r in range(d + 1):
+            poly = np.poly1d([1.0])
+            for q in range(d + 1):
+                if q != r:
+                    poly *= np.poly1d([1.0, -tau[q]]) / (tau[r] - tau[q])
+            dpoly = np.polyder(poly)
+            C[r] = [dpoly(t) for t in tau]
+        sc, off = ca.DM(STATE_SCALE), ca.DM(self._offset)
+        Xs = [ca.SX.sym(f"X{k}", nx) for k in range(N + 1)]
+        Xcs = [[ca.SX.sym(f"X{k}_{j}", nx) for j in range(d)] for k in range(N)]
+        X = [off + sc * v for v in Xs]
+        Xc = [[off + sc * v for v in row] for row in Xcs]
+        U = [ca.SX.sym(f"U{k}") for k in range(N)]
+        S = [ca.SX.sym(f"S{k}") for k in range(N)]
+        x0, wind, pref = ca.SX.sym("x0", nx), ca.SX.sym("wind", N), ca.SX.sym("pref", N)
+        u_prev, rate_prev = ca.SX.sym("u_prev"), ca.SX.sym("rate_prev")
+        P_r, V_lim, r_lim = p["rated_power"], p["voltage_limit"], p["pitch_rate_limit"]
+        i_rate, i_pitch, i_vt, i_wr, i_wg = (m.index(n) for n in ("pitch_rate", "pitch", "v_t", "omega_r", "omega_g"))
+        g, lbg, ubg, names = [(X[0] - x0) / sc], [0.0] * nx, [0.0] * nx, [f"initial state {n}" for n in STATES]
+        J = 0
+        for k in range(N):
+            pts = [X[k], *Xc[k]]
+            for j in range(1, d + 1):
+                slope = sum(C[r, j] * pts[r] for r in range(d + 1))
+                g.append((h * m.ode(pts[j], U[k], wind[k]) - slope) / sc)
+                names += [f"collocation k={k} point {j} {n}" for n in STATES]
+            g.append(Xs[k + 1] - Xcs[k][d - 1])   # Radau: the last collocation point is the end of the stage
+            names += [f"continuity k={k} {n}" for n in STATES]
+            lbg += [0.0] * (nx * (d + 1))
+            ubg += [0.0] * (nx * (d + 1))
+            power = m.output(X[k + 1], U[k], wind[k])[0]
+            g += [power / P_r - S[k], X[k + 1][i_wr] - 0.01 * S[k]]
+            lbg += [-np.inf, -np.inf]
+            ubg += [1.0 + s.power_margin, float(s.rotor_speed_max)]
+            names += [f"soft power k={k + 1}", f"soft rotor speed k={k + 1}"]
+            du = U[k] - (u_prev if k == 0 else U[k - 1])
+            dr = X[k + 1][i_rate] - (rate_prev if k == 0 else X[k][i_rate])
+            J += s.w_power * ((power - pref[k]) / P_r) ** 2 + s.w_voltage_move * (du / V_lim) ** 2
+            J += s.w_rate_move * (dr / r_lim) ** 2 + s.w_tower * (X[k + 1][i_vt] / 0.1) ** 2
+            J += s.w_torsion * ((X[k + 1][i_wr] - X[k + 1][i_wg]) / 0.01) ** 2
+            J += s.w_fine * (X[k + 1][i_pitch] - p["pitch_min"]) ** 2 + s.w_slack * (S[k] + S[k] ** 2)
+        w = ca.vertcat(*[v for k in range(N) for v in (Xs[k], *Xcs[k], U[k], S[k])], Xs[N])
+        P = ca.vertcat(x0, wind, pref, u_prev, rate_prev)
+        lo_x, hi_x = -np.inf * np.ones(nx), np.inf * np.ones(nx)
+        lo_x[m.index("current")], hi_x[m.index("current")] = -p["current_limit"], p["current_limit"]
+        lo_x[i_rate], hi_x[i_rate] = -r_lim, r_lim
+        lo_x[i_pitch], hi_x[i_pitch] = p["pitch_min"], p["pitch_max"]
+        lo_x, hi_x = (lo_x - self._offset) / STATE_SCALE, (hi_x - self._offset) / STATE_SCALE
+        free = -np.inf * np.ones(nx), np.inf * np.ones(nx)
+        lbx, ubx, wnames = [], [], []
+        for k in range(N + 1):
+            lo, hi = free if k == 0 else (lo_x, hi_x)
+            lbx += list(lo)
+            ubx += list(hi)
+            wnames += [f"{n} k={k}" for n in STATES]
+            if k < N:
+                lbx += list(lo_x) * d + [-V_lim, 0.0]
+                ubx += list(hi_x) * d + [V_lim, np.inf]
+                wnames += [f"{n} k={k} point {j}" for j in range(1, d + 1) for n in STATES]
+                wnames += [f"voltage k={k}", f"slack k={k}"]
+        self._lbx, self._ubx = np.array(lbx), np.array(ubx)
+        self._lbg, self._ubg = np.array(lbg), np.array(ubg)
+        self._gnames, self._wnames = names, wnames
+        self._stage = nx * (d + 1) + 2
+        self._gstage = nx * (d + 1) + 2
+        nlp = {"x": w, "p": P, "f": J, "g": ca.vertcat(*g)}
+        if s.solver == "ipopt":
+            opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": s.max_iter,
+                    "ipopt.tol": s.tol, "ipopt.acceptable_tol": 1e3 * s.tol, "ipopt.acceptable_iter": 2,
+                    "ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-8,
+                    "ipopt.warm_start_mult_bound_push": 1e-8, "ipopt.mu_init": 1e-4,
+                    "ipopt.nlp_scaling_method": "gradient-based", "error_on_fail": False}
+            self._solver = ca.nlpsol("nmpc", "ipopt", nlp, opts)
+            cold = {k: v for k, v in opts.items() if not k.startswith("ipopt.warm_start") and k != "ipopt.mu_init"}
+            self._cold = ca.nlpsol("nmpc_cold", "ipopt", nlp, cold)
+        else:
+            qp_opts = {"print_iter": False, "print_header": False, "error_on_fail": False} if s.qp_solver == "qrqp" \
+                else {"error_on_fail": False, "osqp": {"verbose": False, "eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 4000}}
+            opts = {"max_iter": 1, "qpsol": s.qp_solver, "qpsol_options": qp_opts,
+                    "print_header": False, "print_iteration": False, "print_status": False, "print_time": False,
+                    "error_on_fail": False}
+            self._solver = ca.nlpsol("nmpc_rti", "sqpmethod", nlp, opts)
+            self._cold = None
+        self._w_fn = ca.Function("unpack", [w], [ca.horzcat(*X), ca.vertcat(*U)])
+
+    # ---- references ----------------------------------------------------------------------------
+    def power_reference(self, wind: np.ndarray) -> np.ndarray:
+        """min(P_rated, steady electrical power at fine pitch) at each preview wind (W)."""
+        p = self.model.params
+        sf = self.model.surface
+        c = sf(p["omega_sync"] * sf.radius / np.asarray(wind, dtype=float), p["pitch_min"])["cp"]
+        aero = 0.5 * sf.rho * np.pi * sf.radius**2 * np.asarray(wind, dtype=float) ** 3 * c
+        efficiency = 0.965   # electrical / aerodynamic power near rated (generator, shaft and bearing losses)
+        return np.minimum(p["rated_power"], efficiency * aero)
+
+    # ---- solve ---------------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Forget the warm start (next step starts from the estimate held constant)."""
+        self._prev, self._last, self._u_prev = None, None, 0.0
+
+    def _initial_guess(self, x_est: np.ndarray, u_hold: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        N, nx, st = self.settings.horizon_steps, self.model.nx, self._stage
+        if self._prev is None:
+            xs = (x_est - self._offset) / STATE_SCALE
+            stage = np.concatenate([np.tile(xs, self.settings.collocation_degree + 1), [u_hold, 0.0]])
+            w0 = np.concatenate([stage for _ in range(N)] + [xs])
+            return w0, np.zeros(len(w0)), np.zeros(len(self._lbg))
+        w, lam_x, lam_g = self._prev["x"], self._prev["lam_x"], self._prev["lam_g"]
+        body = w[:N * st].reshape(N, st)
+        shifted = np.vstack([body[1:], body[-1:]])
+        shifted[-1, :nx] = w[N * st:]
+        w0 = np.concatenate([shifted.ravel(), w[N * st:]])
+        w0[:nx] = (x_est - self._offset) / STATE_SCALE
+        lb = lam_x[:N * st].reshape(N, st)
+        lam_x0 = np.concatenate([np.vstack([lb[1:], lb[-1:]]).ravel(), lam_x[N * st:]])
+        ng0 = nx
+        lg = lam_g[ng0:].reshape(N, self._gstage)
+        lam_g0 = np.concatenate([lam_g[:ng0], np.vstack([lg[1:], lg[-1:]]).ravel()])
+        return w0, lam_x0, lam_g0
+
+    def _fallback(self) -> MpcStep | None:
+        last = self._last
+        if last is None:
+            return None
+        plan_u = np.concatenate([last.plan_u[1:], last.plan_u[-1:]])
+        plan_x = np.vstack([last.plan_x[1:], last.plan_x[-1:]])
+        return MpcStep(u=float(plan_u[0]), plan_x=plan_x, plan_u=plan_u, status="fallback: shifted plan",
+                       success=False, iterations=0, solve_time=0.0, cost=float("nan"), fallback=True)
+
+    def step(self, x_est: np.ndarray, preview: np.ndarray | float) -> MpcStep:
+        """Solve for the voltage plan from the estimate ``x_est`` (8,) and the wind ``preview``.
+
+        Parameters
+        ----------
+        x_est : (8,) array
+            State estimate (SI, :data:`~.model.STATES`).
+        preview : float or (N,) array (m/s)
+            Wind over the horizon; a number is held over the horizon (persistence).
+
+        Raises
+        ------
+        MpcSolveError
+            The solver failed; the error names the violated constraints and carries the fallback.
+        """
+        s, N = self.settings, self.settings.horizon_steps
+        x_est = np.asarray(x_est, dtype=float).ravel()
+        wind = np.full(N, float(preview)) if np.ndim(preview) == 0 else np.asarray(preview, dtype=float).ravel()
+        if x_est.shape != (self.model.nx,) or wind.shape != (N,) or not (np.all(np.isfinite(x_est))
+                                                                         and np.all(np.isfinite(wind))):
+            raise ParameterError(f"NmpcController.step: expected a finite state ({self.model.nx},) and a preview of "
+                                 f"one number or {N} numbers, got {x_est.shape} and {wind.shape}")
+        rate_prev = x_est[self.model.index("pitch_rate")]
+        par = np.concatenate([x_est, wind, self.power_reference(wind), [self._u_prev, rate_prev]])
+        w0, lam_x0, lam_g0 = self._initial_guess(x_est, self._u_prev)
+        t0 = time.perf_counter()
+        sol = self._solver(x0=w0, p=par, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg,
+                           lam_x0=lam_x0, lam_g0=lam_g0)
+        stats = self._solver.stats()
+        status = str(stats.get("return_status", "unknown"))
+        iters = int(stats.get("iter_count", 0))
+        if s.solver == "ipopt" and status not in IPOPT_SUCCESS and self._cold is not None:
+            # one retry from the same guess without the warm start (IPOPT's default barrier start)
+            sol = self._cold(x0=w0, p=par, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg)
+            stats = self._cold.stats()
+            status = str(stats.get("return_status", "unknown"))
+            iters += int(stats.get("iter_count", 0))
+        elapsed = time.perf_counter() - t0
+        w = np.array(sol["x"]).ravel()
+        success = status in IPOPT_SUCCESS if s.solver == "ipopt" else bool(np.all(np.isfinite(w)))
+        violations = self._violations(w, np.array(sol["g"]).ravel())
+        if not success:
+            self._prev = {"x": w0, "lam_x": lam_x0, "lam_g": lam_g0}   # the shifted plan: shifted again next time
+            fallback = self._fallback()
+            if fallback is not None:
+                self._last = fallback
+                self._u_prev = fallback.u
+            raise MpcSolveError(f"NMPC: the solver returned '{status}' after {iters} iterations; violated: "
+                                + ("; ".join(violations[:4]) or "none at the returned point")
+                                + ". Check the state estimate against the limits, or loosen the hard constraints",
+                                status, violations, fallback)
+        Xp, Up = (np.array(v) for v in self._w_fn(w))
+        step = MpcStep(u=float(Up[0, 0]), plan_x=Xp.T, plan_u=Up.ravel(), status=status, success=True,
+                       iterations=iters, solve_time=elapsed, cost=float(sol["f"]))
+        self._prev = {"x": w, "lam_x": np.array(sol["lam_x"]).ravel(), "lam_g": np.array(sol["lam_g"]).ravel()}
+        self._last = step
+        self._u_prev = step.u
+        return step
+
+    def _violations(self, w: np.ndarray, g: np.ndarray, tol: float = 1e-6) -> list[str]:
+        """Constraints violated at (w, g), largest first, as 'name by amount' (scaled units)."""
+        out: list[tuple[float, str]] = []
+        for values, lo, hi, names in ((w, self._lbx, self._ubx, self._wnames), (g, self._lbg, self._ubg, self._gnames)):
+            over = np.maximum(values - hi, 0.0) + np.maximum(lo - values, 0.0)
+            for i in np.flatnonzero(over > tol):
+                out.append((float(over[i]), f"{names[i]} by {over[i]:.3g}"))
+        return [t for _, t in sorted(out, reverse=True)]

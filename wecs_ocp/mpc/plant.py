@@ -1,0 +1,231 @@
+"""The plants of the closed loop: the full turbine DAE (or the control model) under sample-and-hold.
+
+:class:`SampledPlant` builds ONE CasADi integrator over one sample interval (CVODES, BDF: the
+``dq``/``paper`` models are stiff and have no algebraic variables; IDAS when they do) with the
+held inputs and the wind at both ends of the interval as parameters; the wind is linear over the
+interval (exact for a wind series sampled at the sample time). It is created once and called
+per sample. The control inputs are the pitch commands of the model's ``pitch_input``: the motor
+voltage (the MPC's) or the pitch reference of the servos' own position loop (the PI's); the same
+collective value goes to every blade.
+
+:class:`ModelPlant` is the control model itself as the plant (no model mismatch), for the tests.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..errors import ParameterError, SimulationError
+from ..linear.trim import steady_state
+from ..model.turbine import TurbineModel, build_model
+from .model import ControlModel
+
+#: the roles the closed loop records from the plant (TurbineModel.signals keys)
+RECORDED = ("electrical_power", "generator_speed", "rotor_speed", "tower_top_acc", "tower_base_moment", "lss_torque")
+
+
+@dataclass
+class PlantSample:
+    """Measurements and recorded loads at one sample (SI)."""
+
+    power: float
+    generator_speed: float
+    rotor_speed: float
+    pitch: float
+    pitch_rate: float
+    current: float
+    current_max: float
+    tower_top_acc: float
+    tower_base_moment: float
+    lss_torque: float
+    blade_root_moment: float
+    voltage: float
+
+
+class SampledPlant:
+    """The full turbine model (``dq`` or ``paper`` preset) integrated sample by sample.
+
+    Parameters
+    ----------
+    model : TurbineModel
+        Built with ``pitch_input="voltage"`` (MPC) or ``"angle"`` (PI).
+    sample_time : float (s)
+    rtol, atol : float
+        Integrator tolerances (default 1e-4: with 1e-6 the gear-mesh deflections, of order 1e-6 m,
+        drive CVODES to 40 times as many steps, 0.7 s per 50 ms sample of the dq plant against
+        85 ms; the effect of the looser tolerance on the metrics has not been measured).
+    """
+
+    def __init__(self, model: TurbineModel, sample_time: float, *, rtol: float = 1e-4, atol: float = 1e-4) -> None:
+        if not sample_time > 0:
+            raise ParameterError(f"SampledPlant: sample_time must be positive, got {sample_time}")
+        self.model, self.sample_time = model, sample_time
+        dae = model.dae
+        self._pitch_idx = [dae.index("u", n) for n in model.pitch_inputs()]
+        tau, par = ca.MX.sym("tau"), ca.MX.sym("p", 3)    # command, wind at start, wind at end
+        x, z = ca.MX.sym("x", dae.n_x), ca.MX.sym("z", dae.n_z)
+        u = [ca.MX(0.0)] * dae.n_u
+        u[dae.index("u", "wind")] = par[1] + (par[2] - par[1]) * tau / sample_time
+        u[dae.index("u", "grid_voltage")] = ca.MX(1.0)
+        for i in self._pitch_idx:
+            u[i] = par[0]
+        ode, alg = dae.function(tau, x, z, ca.vertcat(*u), ca.MX(0, 1))
+        spec = {"x": x, "p": par, "t": tau, "ode": ode}
+        opts: dict[str, object] = {"abstol": atol, "reltol": rtol}
+        if dae.n_z:
+            spec.update(z=z, alg=alg)
+            self._integrator = ca.integrator("plant", "idas", spec, 0.0, sample_time, {**opts, "calc_ic": True})
+        else:
+            self._integrator = ca.integrator("plant", "cvodes", spec, 0.0, sample_time, opts)
+        self._z = np.zeros(dae.n_z)
+        sig = model.signals
+        names = [sig[r] for r in RECORDED]
+        blades = range(1, model.n_blades + 1) if not model.collective else [1]
+        names += [sig[f"pitch{b}"] for b in blades] + [sig[f"pitch_rate{b}"] for b in blades]
+        names += [sig[f"pitch_current{b}"] for b in blades]
+        names += [sig["blade1_root_flap_moment"]] if "blade1_root_flap_moment" in sig else []
+        names += [f"{'pitch1' if not model.collective else 'pitch'}.voltage_applied"]
+        self._nb = len(list(blades))
+        rows = [dae.index("y", n) for n in names]
+        xs, us = ca.MX.sym("x", dae.n_x), ca.MX.sym("u", dae.n_u)
+        self._y = ca.Function("measure", [xs, us], [dae.output_function(0.0, xs, ca.MX(dae.n_z, 1), us, ca.MX(0, 1))[rows]])
+        self._has_root = "blade1_root_flap_moment" in sig
+        ratio = model.turbine.gearbox.ratio
+        rows_fs = [dae.index("y", sig["rotor_speed"]), dae.index("y", sig["generator_speed"]),
+                   dae.index("y", sig["tower_top_fa"]), dae.index("y", "tower.top_fa.v")]
+        pitch_states = [[dae.index("x", f"{sig[f'pitch{b}'].split('.')[0]}.{k}") for b in blades]
+                        for k in ("current", "pitch_rate", "pitch")]
+        y_all = dae.output_function(0.0, xs, ca.MX(dae.n_z, 1), us, ca.MX(0, 1))
+        twist = xs[dae.index("x", "drivetrain.theta_main_shaft")]
+        full = ca.vertcat(y_all[rows_fs[0]], y_all[rows_fs[1]] / ratio, twist, y_all[rows_fs[2]], y_all[rows_fs[3]],
+                          *[sum(xs[i] for i in idx) / len(idx) for idx in pitch_states])
+        self._full = ca.Function("full_state", [xs, us], [full])
+
+    def input_vector(self, command: float, wind: float) -> np.ndarray:
+        dae = self.model.dae
+        u = np.zeros(dae.n_u)
+        u[dae.index("u", "wind")] = wind
+        u[dae.index("u", "grid_voltage")] = 1.0
+        u[self._pitch_idx] = command
+        return u
+
+    def initial_state(self, wind: float, pitch: float) -> tuple[np.ndarray, float]:
+        """Steady state at ``wind`` (m/s) and collective ``pitch`` (rad) and the command that holds it.
+
+        The servos' holding current is found on the model with the position loop (``pitch_input="angle"``);
+        for a voltage-driven plant its states are mapped by name and the holding voltage is R i.
+        """
+        m = self.model
+        angle = m if m.pitch_input == "angle" else build_model(m.turbine, m.preset.name, pitch_input="angle",
+                                                               shear_exponent=m.shear_exponent)
+        op = steady_state(angle, wind, pitch)
+        if m.pitch_input == "angle":
+            return op.x, pitch
+        values = dict(zip(angle.dae.state_names, op.x, strict=True))
+        x = np.array([values[n] for n in m.dae.state_names])
+        current = float(np.mean([values[n] for n in m.dae.state_names if n.endswith(".current")]))
+        return x, m.turbine.pitch.armature_resistance * current
+
+    def step(self, x: np.ndarray, command: float, wind0: float, wind1: float) -> np.ndarray:
+        """State after one sample with ``command`` held and the wind going linearly from wind0 to wind1.
+
+        Raises
+        ------
+        SimulationError
+            The integrator failed.
+        """
+        try:
+            res = self._integrator(x0=x, p=[command, wind0, wind1], z0=self._z) if self.model.dae.n_z else \
+                self._integrator(x0=x, p=[command, wind0, wind1])
+        except RuntimeError as exc:
+            raise SimulationError(f"{self.model.dae.name}: the sample integrator failed ({str(exc).splitlines()[-1][:160]}); "
+                                  "the plant left the region the model covers, or the command is not physical") from None
+        xf = np.array(res["xf"]).ravel()
+        if not np.all(np.isfinite(xf)):
+            raise SimulationError(f"{self.model.dae.name}: non-finite state after one sample")
+        return xf
+
+    def full_state(self, x: np.ndarray, command: float, wind: float) -> np.ndarray:
+        """The control model's eight states read from the plant's state (blade means for the servo)."""
+        return np.array(self._full(x, self.input_vector(command, wind))).ravel()
+
+    def sample(self, x: np.ndarray, command: float, wind: float) -> PlantSample:
+        """Measurements and loads at state ``x`` (the command and wind at that instant)."""
+        y = np.array(self._y(x, self.input_vector(command, wind))).ravel()
+        nb, k = self._nb, len(RECORDED)
+        pitch, rate, cur = y[k:k + nb], y[k + nb:k + 2 * nb], y[k + 2 * nb:k + 3 * nb]
+        root = float(y[k + 3 * nb]) if self._has_root else float("nan")
+        return PlantSample(power=float(y[0]), generator_speed=float(y[1]), rotor_speed=float(y[2]), pitch=float(np.mean(pitch)),
+                           pitch_rate=float(np.mean(rate)), current=float(np.mean(cur)), current_max=float(np.max(np.abs(cur))),
+                           tower_top_acc=float(y[3]), tower_base_moment=float(y[4]), lss_torque=float(y[5]),
+                           blade_root_moment=root, voltage=float(y[-1]))
+
+
+class ModelPlant:
+    """The control model as the plant (no model mismatch): RK4 with ``steps`` steps per sample.
+
+    Its voltage is the command (the MPC's); the PI drives it through the same servo position
+    loop as the full turbine's (:func:`~wecs_ocp.model.pitch.pitch_controller`, sampled at
+    ``steps`` per sample) when ``pitch_input="angle"``. The drive's voltage clip and current
+    limiter (:func:`~wecs_ocp.model.pitch.pitch_servo`) act on the voltage before the model.
+    """
+
+    def __init__(self, model: ControlModel, sample_time: float, *, steps: int = 25, pitch_input: str = "voltage") -> None:
+        if pitch_input not in ("voltage", "angle"):
+            raise ParameterError(f"ModelPlant: pitch_input must be 'voltage' or 'angle', got '{pitch_input}'")
+        self.control, self.sample_time, self.pitch_input = model, sample_time, pitch_input
+        self._f = model.rk4(sample_time / steps, 1)
+        self._steps = steps
+        pp = model.turbine.pitch
+        self._loop = (8.0, 1.0, 20.0, 0.05, pp)   # the servo position loop's gains (pitch.pitch_controller)
+
+    def initial_state(self, wind: float, pitch: float) -> tuple[np.ndarray, float]:
+        x, v = self.control.steady_state(wind, pitch=pitch)
+        if self.pitch_input == "angle":
+            return np.concatenate([x, [v]]), pitch
+        return x, v
+
+    def _voltage(self, x: np.ndarray, command: float) -> tuple[float, float]:
+        k_beta, k_p, k_i, t_aw, pp = self._loop
+        ref = min(max(command, pp.pitch_min), pp.pitch_max)
+        rate_ref = min(max(k_beta * (ref - x[7]), -pp.pitch_rate_limit), pp.pitch_rate_limit)
+        e = pp.gear_ratio * (rate_ref - x[6])
+        v = k_p * e + x[8]
+        v_sat = min(max(v, -pp.voltage_limit), pp.voltage_limit)
+        return v_sat, k_i * e + (v_sat - v) / t_aw
+
+    def step(self, x: np.ndarray, command: float, wind0: float, wind1: float) -> np.ndarray:
+        h = self.sample_time / self._steps
+        for j in range(self._steps):
+            wind = wind0 + (wind1 - wind0) * (j + 0.5) / self._steps
+            if self.pitch_input == "angle":
+                v, dxi = self._voltage(x, command)
+                x = np.concatenate([np.array(self._f(x[:8], self._drive(x, v), wind)).ravel(), [x[8] + h * dxi]])
+            else:
+                x = np.array(self._f(x, self._drive(x, command), wind)).ravel()
+        return x
+
+    def _drive(self, x: np.ndarray, v: float) -> float:
+        """The armature voltage after the drive's voltage clip and current-limiting stage."""
+        pp = self.control.turbine.pitch
+        R, emf, gain = pp.armature_resistance, pp.motor_constant * pp.gear_ratio * x[6], pp.armature_inductance / 1e-3
+        v_hi = R * x[5] + emf + gain * (pp.current_limit - x[5])
+        v_lo = R * x[5] + emf - gain * (pp.current_limit + x[5])
+        lim = pp.voltage_limit
+        return min(max(min(max(min(max(v, -lim), lim), v_lo), v_hi), -lim), lim)
+
+    def full_state(self, x: np.ndarray, command: float, wind: float) -> np.ndarray:
+        """The control model's states (the plant's own, less the position loop's integrator)."""
+        return np.asarray(x[:8], dtype=float).copy()
+
+    def sample(self, x: np.ndarray, command: float, wind: float) -> PlantSample:
+        v = self._voltage(x, command)[0] if self.pitch_input == "angle" else command
+        y = np.array(self.control.output(x[:8], v, wind)).ravel()
+        c = self.control
+        return PlantSample(power=float(y[0]), generator_speed=float(y[1]), rotor_speed=float(y[8]), pitch=float(x[7]),
+                           pitch_rate=float(x[6]), current=float(x[5]), current_max=abs(float(x[5])),
+                           tower_top_acc=float(y[c.output_index("tower_top_acc")]),
+                           tower_base_moment=float(y[c.output_index("tower_base_moment")]),
+                           lss_torque=float(y[c.output_index("lss_torque")]), blade_root_moment=float("nan"), voltage=float(v))
