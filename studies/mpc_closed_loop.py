@@ -42,10 +42,13 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fast", action="store_true", help="one short run against the control model (smoke test)")
     ap.add_argument("--t-end", type=float, default=120.0, help="duration of each run, s (default 120)")
+    ap.add_argument("--seeds", type=int, default=3, help="turbulence seeds per wind speed, 1..N (default 3)")
     ap.add_argument("--out", type=Path, default=OUT)
     args = ap.parse_args(argv)
+    if args.seeds < 1 or not args.t_end > 0:
+        ap.error("--seeds must be >= 1 and --t-end positive")
     turbine = load_turbine()
-    winds, seeds = ([16.0], [1]) if args.fast else ([14.0, 16.0, 20.0], [1, 2, 3])
+    winds, seeds = ([16.0], [1]) if args.fast else ([14.0, 16.0, 20.0], list(range(1, args.seeds + 1)))
     t_end = 2.0 if args.fast else args.t_end
     plant = "model" if args.fast else "dq"
     nmpc_settings = NmpcSettings(horizon_steps=20 if args.fast else 40, collocation_degree=2)

@@ -38,6 +38,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import MpcError, ParameterError
+from ..guards import check_finite
 from .model import STATES, ControlModel
 
 #: the NLP's variables are (state - offset) / scale; typical deviations (SI) of omega_r, omega_g
@@ -316,6 +317,10 @@ class NmpcController:
         rate_prev = x_est[self.model.index("pitch_rate")]
         par = np.concatenate([x_est, wind, self.power_reference(wind), [self._u_prev, rate_prev]])
         w0, lam_x0, lam_g0 = self._initial_guess(x_est, self._u_prev)
+        # a warm start can carry a NaN from a failed solve: never hand one to IPOPT
+        for label, value in (("initial guess", w0), ("bound multipliers", lam_x0), ("constraint multipliers", lam_g0),
+                             ("parameters", par)):
+            check_finite(f"NmpcController.step: {label}", value, hint="reset the controller (a new NmpcController)")
         t0 = time.perf_counter()
         sol = self._solver(x0=w0, p=par, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg,
                            lam_x0=lam_x0, lam_g0=lam_g0)

@@ -18,6 +18,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ParameterError, SimulationError
+from ..guards import check_finite
 from ..linear.trim import steady_state
 from ..model.turbine import TurbineModel, build_model
 from .model import ControlModel
@@ -136,6 +137,8 @@ class SampledPlant:
         SimulationError
             The integrator failed.
         """
+        check_finite("plant step: state", x, self.model.dae.state_names)
+        check_finite("plant step: command and wind", [command, wind0, wind1], ["command", "wind0", "wind1"])
         try:
             res = self._integrator(x0=x, p=[command, wind0, wind1], z0=self._z) if self.model.dae.n_z else \
                 self._integrator(x0=x, p=[command, wind0, wind1])
