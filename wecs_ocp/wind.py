@@ -87,9 +87,6 @@ class WindSeries:
         clipped = ca.fmin(ca.fmax(t, float(self.time[0])), float(self.time[-1]))
         return ca.Function("wind", [t], [spline(clipped)])
 
-    def breakpoints(self) -> np.ndarray:
-        return self.time
-
 
 def constant(speed: float, t_end: float = 100.0) -> WindSeries:
     return WindSeries(np.array([0.0, t_end]), np.array([speed, speed]), f"constant {speed} m/s")

@@ -21,10 +21,9 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import casadi as ca
-import numpy as np
 
 from ..errors import ModelError, PortError
-from .component import Component, Signal
+from .component import Component, Signal, make_component
 
 
 @dataclass(frozen=True)
@@ -146,10 +145,6 @@ class Dae:
             close = difflib.get_close_matches(name, self._lookup[kind], n=3)
             hint = f"; did you mean {', '.join(close)}?" if close else ""
             raise ModelError(f"{self.name}: no {kind}-variable '{name}'{hint}") from None
-
-    def indices(self, kind: str, prefix: str) -> list[int]:
-        """Positions of all variables of a kind whose names start with ``prefix``."""
-        return [i for n, i in self._lookup[kind].items() if n.startswith(prefix)]
 
 
 def _split(ref: str, what: str) -> tuple[str, str]:
@@ -364,17 +359,7 @@ def assemble(name: str, components: Sequence[Component], bonds: Sequence[Bond] =
 
 
 def _block_component(b: Block, u: ca.SX) -> Component:
-    from .component import make_component
+    """An SX-capable block as a stateless component."""
     y = b.function(u)
     return make_component(b.name, states=[], x=ca.SX(0, 1), ode=ca.SX(0, 1), inputs=list(b.inputs), u=u,
                           outputs=list(b.outputs), y=y)
-
-
-def evaluate(dae: Dae, x: np.ndarray, z: np.ndarray | None = None, u: np.ndarray | None = None,
-             t: float = 0.0) -> dict[str, np.ndarray]:
-    """Numeric ode, alg and outputs at one point."""
-    z = np.zeros(dae.n_z) if z is None else z
-    u = np.zeros(dae.n_u) if u is None else u
-    f = dae.function(t, x, z, u, [])
-    return {"ode": np.array(f[0]).ravel(), "alg": np.array(f[1]).ravel(),
-            "y": np.array(dae.output_function(t, x, z, u, [])).ravel()}
