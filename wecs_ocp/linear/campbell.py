@@ -184,14 +184,14 @@ def campbell_figure(result: CampbellResult, *, max_frequency_hz: float = 8.0, ha
     are drawn: the blade torsion (about 9-15 Hz with aerodynamics), the 50 Hz stator-flux mode
     and the gear-mesh modes (60 Hz to kHz) are left out of the axis range, not of the tables.
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib import colormaps
+    from matplotlib.figure import Figure
 
     x = result.x
-    fig, (ax_f, ax_d) = plt.subplots(2, 1, figsize=(9, 8), sharex=True, gridspec_kw={"height_ratios": [2.2, 1]})
+    fig = Figure(figsize=(9, 8))
+    ax_f, ax_d = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [2.2, 1]})
     order = sorted(result.tracks, key=lambda t: np.nanmedian(result.track_values(t.name)))
-    cmap = plt.get_cmap("tab20")
+    cmap = colormaps["tab20"]
     k = 0
     for tr in order:
         f = result.track_values(tr.name)

@@ -10,12 +10,11 @@ from .closed_loop import ClosedLoopResult, metrics
 
 def plot_time_series(results: dict[str, ClosedLoopResult], folder: Path, stem: str = "mpc") -> list[Path]:
     """Write ``{stem}_time_series.png`` and ``{stem}_loads.png`` into ``folder``; return the paths."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     folder = Path(folder)
-    fig, ax = plt.subplots(5, 1, figsize=(9, 11), sharex=True)
+    fig = Figure(figsize=(9, 11))
+    ax = fig.subplots(5, 1, sharex=True)
     for name, r in results.items():
         d = r.data
         if name == next(iter(results)):
@@ -36,9 +35,9 @@ def plot_time_series(results: dict[str, ClosedLoopResult], folder: Path, stem: s
     p1 = folder / f"{stem}_time_series.png"
     fig.tight_layout()
     fig.savefig(p1, dpi=110)
-    plt.close(fig)
     keys = ["tower_base_del_nm", "lss_del_nm", "blade_root_del_nm"]
-    fig, ax = plt.subplots(1, 3, figsize=(10, 3.5))
+    fig = Figure(figsize=(10, 3.5))
+    ax = fig.subplots(1, 3)
     for a, k in zip(ax, keys, strict=True):
         vals = [metrics(r)[k] for r in results.values()]
         a.bar(list(results), vals, color=["C0", "C1"][:len(vals)])
@@ -46,5 +45,4 @@ def plot_time_series(results: dict[str, ClosedLoopResult], folder: Path, stem: s
     fig.tight_layout()
     p2 = folder / f"{stem}_loads.png"
     fig.savefig(p2, dpi=110)
-    plt.close(fig)
     return [p1, p2]
