@@ -5,7 +5,8 @@ coordinates: their rates are free, every other state derivative is zero. With un
 and an isotropic rotor every blade then has the same state, so the multi-blade collective
 states are constant and the cyclic ones zero: the steady state is an equilibrium of the DAE
 at any azimuth (azimuth 0 is used). With wind shear the inflow is periodic and there is no
-equilibrium; :func:`periodic_steady_state` finds the periodic one by shooting.
+equilibrium; :func:`wecs_ocp.linear.periodic.periodic_steady_state` finds the periodic orbit
+by collocation over one revolution.
 
 The abc model has no fixed point (its currents are 50 Hz waves); its operating point is the
 dq twin's mapped to the abc states at grid phase 0 (:func:`dq_to_abc`).
@@ -489,88 +490,3 @@ def operating_point(model: TurbineModel, wind: float, *, rated_power: float | No
         return op
     start = guess if guess is not None and guess.power_target is not None else op
     return steady_state(model, wind, start.pitch, power=rated, tol=tol, guess=start)
-
-
-def periodic_steady_state(model: TurbineModel, wind: float, pitch: float = 0.0, *, revolutions: int = 4,
-                          steps_per_revolution: int = 120, tol: float = 1e-6, max_iter: int = 10) -> dict[str, np.ndarray]:
-    """Periodic operating point with wind shear, by single shooting over one revolution.
-
-    The uniform-inflow trim is integrated for ``revolutions`` revolutions (the transient dies out
-    through the aerodynamic damping), then Newton's method on x(T) - x(0) = 0 (every state but
-    the azimuth, whose period condition psi(T) = psi(0) + 2 pi fixes T). The revolutions are
-    integrated on the model's algebraic-inflow form (the BEM inflow angles as DAE algebraics, 27x
-    faster per revolution than the rootfinder form), and the Jacobian of the revolution map is
-    taken by forward differences of revolutions integrated to 1e-10: IDAS's own forward
-    sensitivities through the BEM cost minutes per Jacobian here.
-
-    Returns
-    -------
-    dict
-        ``t`` (s, one revolution), ``x`` (n_t, n_x) the periodic orbit, ``period`` (s),
-        ``residual`` (largest |x(T) - x(0)| of the non-cyclic states, SI), ``azimuth`` (rad).
-
-    Raises
-    ------
-    TrimError
-        The shooting did not converge.
-    """
-    if model.preset.frame == "abc":
-        raise ParameterError("periodic_steady_state: use the dq preset (the abc states are not periodic "
-                             "with the rotor)")
-    from ..model.turbine import with_options
-    op = steady_state(model if model.aero == "rootfinder" else with_options(model, aero="rootfinder"), wind, pitch)
-    sim = model if model.aero == "algebraic" else with_options(model, aero="algebraic")
-    dae = sim.dae
-    omega = op.value(model.signals["rotor_speed"])
-    i_psi = dae.index("x", model.signals["rotor_speed"].replace("omega", "psi"))
-    keep = np.array([i for i in range(dae.n_x) if i != i_psi])
-    x_sym, z_sym = ca.MX.sym("x", dae.n_x), ca.MX.sym("z", dae.n_z)
-    T, tau = ca.MX.sym("T"), ca.MX.sym("tau")
-    u = ca.DM(op.u)
-    ode, alg = dae.function(tau * T, x_sym, z_sym, u, ca.MX(0, 1))
-    opts = {"abstol": 1e-10, "reltol": 1e-10, "max_num_steps": 200000, "calc_ic": True}
-    grid = np.linspace(0.0, 1.0, steps_per_revolution + 1)
-    integ = ca.integrator("revolution", "idas", {"x": x_sym, "z": z_sym, "p": T, "t": tau, "ode": ode * T, "alg": alg},
-                          0.0, grid[1:], opts)
-
-    def revolution(x0: np.ndarray, period: float) -> np.ndarray:
-        z0 = np.array(dae.algebraic_guess(0.0, x0, np.zeros(dae.n_z), op.u, [])).ravel()
-        return np.array(integ(x0=x0, z0=z0, p=period)["xf"])
-
-    def shoot(w: np.ndarray) -> np.ndarray:
-        x0 = np.zeros(dae.n_x)
-        x0[keep] = w[:-1]
-        xf = revolution(x0, w[-1])[:, -1]
-        return np.append(xf[keep] - w[:-1], xf[i_psi] - 2 * np.pi)
-
-    T0 = 2 * np.pi / omega
-    x0 = op.x.copy()
-    x0[i_psi] = 0.0
-    for _ in range(revolutions):
-        x0 = revolution(x0, T0)[:, -1]
-        x0[i_psi] = 0.0
-    w = np.append(x0[keep], T0)
-    r = shoot(w)
-    norm = float(np.max(np.abs(r)))
-    for _ in range(max_iter):
-        if norm < tol:
-            break
-        J = np.empty((len(w), len(w)))
-        for k in range(len(w)):
-            h = 1e-6 * max(abs(w[k]), 1e-2)
-            wk = w.copy()
-            wk[k] += h
-            J[:, k] = (shoot(wk) - r) / h
-        w = w + np.linalg.lstsq(J, -r, rcond=None)[0]
-        r = shoot(w)
-        norm = float(np.max(np.abs(r)))
-    if not norm < tol:
-        names = [dae.state_names[i] for i in keep] + ["period"]
-        raise _fail(model, f"(periodic, {wind:g} m/s, shear {model.shear_exponent})", "shooting did not converge",
-                    r, names)
-    xv = np.zeros(dae.n_x)
-    xv[keep] = w[:-1]
-    X = revolution(xv, w[-1]).T
-    X = np.vstack([xv, X[:-1]])
-    return {"t": grid[:-1] * w[-1], "x": X, "period": float(w[-1]), "residual": norm,
-            "azimuth": X[:, i_psi]}
