@@ -1,9 +1,10 @@
 """Modal analysis: named modes, component frequencies of the parked turbine, centrifugal
-stiffening, mode tracking by MAC."""
+stiffening, mode tracking by MAC (crossings, a parked rotor, BW modes below 1P, veerings)."""
 import control
 import numpy as np
 import pytest
 
+from wecs_ocp.linear.campbell import campbell_rotor_speed, crossings
 from wecs_ocp.linear.linearize import linearize
 from wecs_ocp.linear.mbc import mbc3
 from wecs_ocp.linear.modal import mac, modal_analysis, track_modes
@@ -114,3 +115,129 @@ def test_mac_is_one_for_parallel_and_zero_for_orthogonal_vectors():
     a = np.array([[1.0, 0.0], [1j, 0.0], [0.0, 2.0]])
     m = mac(a, 3j * a)
     np.testing.assert_allclose(m, np.eye(2), atol=1e-15)
+
+
+def _rotor_and_tower(f_rotor, kappa=0.03):
+    """Three isotropic blades (flap 0.7 Hz, edge 1.0 Hz, rotating frame) through MBC3 at the rotor
+    frequency f_rotor (Hz), and a tower side-side mode (1.8 Hz) coupled to the cosine edge with
+    kappa times its stiffness."""
+    dofs = (("flap", 0.7, 0.02), ("edge", 1.0, 0.01))
+    names = [f"blade{b}.{d}.{x}" for d, _, _ in dofs for x in ("q", "v") for b in (1, 2, 3)] + ["tower.ss.d", "tower.ss.v"]
+    A = np.zeros((14, 14))
+    for i, (_, f, z) in enumerate(dofs):
+        for b in range(3):
+            q, v = 6 * i + b, 6 * i + 3 + b
+            A[q, v], A[v, q], A[v, v] = 1.0, -(2 * np.pi * f) ** 2, -2 * z * 2 * np.pi * f
+    wt = 2 * np.pi * 1.8
+    A[12, 13], A[13, 12], A[13, 13] = 1.0, -wt**2, -2 * 0.01 * wt
+    sys = mbc3(control.ss(A, np.zeros((14, 1)), np.zeros((1, 14)), 0, states=names), 0.0, 2 * np.pi * f_rotor)
+    Am, labels = np.array(sys.A), list(sys.state_labels)
+    q, v, d, w = (labels.index(n) for n in ("blade_cos.edge.q", "blade_cos.edge.v", "tower.ss.d", "tower.ss.v"))
+    Am[v, d] -= kappa * wt**2
+    Am[w, q] -= kappa * wt**2
+    return modal_analysis(Am, labels, rotor_speed_rpm=60.0 * f_rotor)
+
+
+def test_tracking_through_a_parked_rotor_a_bw_mode_below_1p_and_a_veering():
+    """Known answer. Parked, the flap collective, cosine and sine are one eigenvalue (any basis of
+    the eigenspace is LAPACK's answer): the BW and FW tracks must continue as whirls (|whirl| = 1).
+    Above 1P the flap and edge BW modes (f_rot - 1P < 0) are kept as their conjugates at 1P - f_rot
+    and must stay BW tracks. The edge FW crosses the tower at 0.8 Hz (a veering, the two modes mixed
+    at that point): the tower track stays at the tower frequency. The flap is uncoupled (exact
+    frequencies), the edge and tower are within the veering's gap of the uncoupled ones."""
+    rotor = np.array([0.0, 0.2, 0.4, 0.6, 0.8, 0.95, 1.1, 1.25])   # Hz (1P)
+    tracked, tracks = track_modes([_rotor_and_tower(f) for f in rotor])
+    names = {f"1st {d} {k}" for d in ("flap", "edge") for k in ("collective", "BW", "FW")} | {"1st tower side-side"}
+    assert {t.name for t in tracks} == names and len(tracks) == len(names)
+    fd = {d: f * np.sqrt(1 - z**2) for d, f, z in (("flap", 0.7, 0.02), ("edge", 1.0, 0.01), ("tower", 1.8, 0.01))}
+    expected = {"collective": lambda d: np.full_like(rotor, fd[d]), "BW": lambda d: np.abs(fd[d] - rotor),
+                "FW": lambda d: fd[d] + rotor}
+    for tr in tracks:
+        assert all(k >= 0 for k in tr.members), tr.name   # one unbroken track per mode
+        modes = [p.mode(tr.name) for p in tracked]
+        f = np.array([m.damped_frequency_hz for m in modes])
+        whirl = np.array([m.whirl for m in modes])
+        if tr.name == "1st tower side-side":
+            np.testing.assert_allclose(f, fd["tower"], atol=0.03)
+            continue
+        d, kind = tr.name.split()[1:]
+        np.testing.assert_allclose(f, expected[kind](d), atol=1e-6 if d == "flap" else 0.03)
+        if kind != "collective":   # backward (< 0) or forward (> 0) relative to the rotor, parked flap included
+            sign = -1.0 if kind == "BW" else 1.0
+            assert np.all(sign * whirl[1 if d == "edge" else 0:] > 0.99), (tr.name, whirl)
+
+
+@pytest.fixture(scope="module")
+def rotor_sweep(dq_angle):
+    return campbell_rotor_speed(dq_angle, [0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0])
+
+
+def test_rotor_speed_sweep_keeps_the_tower_tracks_on_the_tower_modes(rotor_sweep):
+    """From parked to 60 rpm each tower track is, at every point, the mode with the most tower
+    participation below 1.5 Hz. The side-side stays within 3 % of its parked 0.970 Hz (through
+    the veering with the edge FW near 30 rpm); the fore-aft, 1.032 Hz parked (coupled with the 3rd
+    flap collective, 0.855 Hz), moves by its veerings with the 3rd, 2nd and 1st flap collective (near
+    8, 26 and 56 rpm) between 0.87 and 1.05 Hz."""
+    r = rotor_sweep
+    for name, group in (("1st tower side-side", "tower side-side"), ("1st tower fore-aft", "tower fore-aft")):
+        for point in r.points:
+            most = max((m for m in point.modes if m.frequency_hz < 1.5), key=lambda m: m.participation.get(group, 0.0))
+            assert point.mode(name).frequency_hz == most.frequency_hz, (name, point.rotor_speed_rpm)
+    ss, fa = r.track_values("1st tower side-side"), r.track_values("1st tower fore-aft")
+    assert ss[0] == pytest.approx(0.970, abs=0.002) and fa[0] == pytest.approx(1.032, abs=0.002)
+    np.testing.assert_allclose(ss, ss[0], rtol=0.03)
+    np.testing.assert_allclose(fa, fa[0], rtol=0.17)
+
+
+def test_rotor_speed_sweep_tracks_the_parked_blade_modes_through_1p(turbine, rotor_sweep):
+    """The 1st flap and edge collective, BW and FW are each one track from parked, where they start
+    at the blade's component frequency, to 60 rpm. Parked, the flap BW and FW are whirls (the
+    degenerate cosine/sine pair aligned with 10 rpm). The 1st edge BW falls below 1P near 28 rpm and
+    continues as its conjugate image at 1P - f_rot: there FW + BW = 2P."""
+    r = rotor_sweep
+    comp = blade_modes(turbine.blade, None, 0.0)
+    for component, family in (("blade 1st flap", "flap"), ("blade 1st edge", "edge")):
+        f0 = comp.frequencies_hz[comp.names.index(component)]
+        for kind in ("collective", "BW", "FW"):
+            f = r.track_values(f"1st {family} {kind}")
+            assert np.all(np.isfinite(f)), (family, kind, f)
+            assert f[0] == pytest.approx(f0, rel=0.005), (family, kind)
+    parked = r.points[0]
+    assert parked.mode("1st flap BW").whirl < -0.99 and parked.mode("1st flap FW").whirl > 0.99
+    for point in r.points[4:]:   # 40 to 60 rpm
+        bw, fw = point.mode("1st edge BW"), point.mode("1st edge FW")
+        assert bw.whirl < -0.9
+        assert fw.damped_frequency_hz + bw.damped_frequency_hz == pytest.approx(2 * point.rotor_speed_rpm / 60, rel=0.01)
+
+
+def test_crossings_leave_out_a_track_jumping_across_a_veering(rotor_sweep):
+    """Between 50 and 60 rpm the tower fore-aft and 1st flap collective tracks jump across their
+    veering (1.045 -> 0.869 Hz and 0.796 -> 1.148 Hz), over 1P, which neither eigenvalue branch
+    meets; the 1P crossings are the 1st flap collective's near 41 rpm and the side-side's near 58."""
+    found = {c["mode"]: c["x"] for c in crossings(rotor_sweep, 1) if c["frequency_hz"] > 0.5}
+    assert set(found) == {"1st flap collective", "1st tower side-side"}
+    assert found["1st flap collective"] == pytest.approx(41.0, abs=1.0)
+    assert found["1st tower side-side"] == pytest.approx(58.0, abs=1.0)
+
+
+@pytest.mark.slow
+def test_fine_rotor_speed_sweep_keeps_each_track_on_its_family(dq_angle):
+    """With a 1 rpm step (61 points, the veerings resolved over several points) the 1st blade and
+    tower tracks are unbroken (but the edge BW at its zero crossing, 28 rpm, where it is a real
+    pair), each blade track dominated by its family at every point, and the tower fore-aft track
+    on a fore-aft-dominated mode wherever there is one below 1.5 Hz."""
+    r = campbell_rotor_speed(dq_angle, np.arange(0.0, 60.01, 1.0))
+    for family in ("flap", "edge"):
+        for kind in ("collective", "BW", "FW"):
+            name = f"1st {family} {kind}"
+            assert np.count_nonzero(np.isnan(r.track_values(name))) <= (1 if name == "1st edge BW" else 0), name
+            for point in (p for p in r.points if name in p.names):
+                m = point.mode(name)
+                assert max(m.participation, key=m.participation.get) == f"{family} {kind}", (name, point.rotor_speed_rpm)
+    ss = r.track_values("1st tower side-side")
+    np.testing.assert_allclose(ss, ss[0], rtol=0.03)
+    for point in r.points:
+        dominated = [m for m in point.modes if m.frequency_hz < 1.5
+                     and max(m.participation, key=m.participation.get) == "tower fore-aft"]
+        if dominated:
+            assert point.mode("1st tower fore-aft") in dominated, point.rotor_speed_rpm

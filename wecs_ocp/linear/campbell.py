@@ -1,8 +1,11 @@
 """Campbell diagrams: modes tracked over wind speed or rotor speed.
 
 Each sweep point is a trim, a linearisation (exact Jacobians), the MBC3 transform and a modal
-analysis (:mod:`wecs_ocp.linear.modal`); the modes are then tracked from point to point by MAC
-and an assignment step and named per track.
+analysis (:mod:`wecs_ocp.linear.modal`, with the point's rotor speed, so that a BW mode whose
+rotating-frame frequency is below 1P is named BW, at 1P - f_rot); the modes are then tracked from
+the last point backwards by MAC and an assignment step (:func:`~wecs_ocp.linear.modal.track_modes`:
+degenerate clusters, parked, aligned with the next point; BW modes continued through zero
+frequency; tracks kept on their family through veerings) and named per track.
 
 - Wind sweep: the fixed-speed operating points of :func:`~wecs_ocp.linear.trim.operating_point`
   (pitch 0 below rated, the rated-power pitch above), each trim warm started from the last.
@@ -31,7 +34,7 @@ from ..errors import ParameterError, TrimError
 from ..model.turbine import TurbineModel
 from .linearize import linearize
 from .mbc import mbc3
-from .modal import ModalAnalysis, Mode, Track, modal_analysis, track_modes
+from .modal import ModalAnalysis, Mode, Track, mac, modal_analysis, track_modes
 from .trim import OperatingPoint, operating_point, steady_state
 
 Progress = Callable[[int, int], None]
@@ -112,12 +115,7 @@ def _kept(a: ModalAnalysis, max_damping: float) -> list[int]:
 
 
 def _finish(sweep: str, analyses: list[ModalAnalysis], max_frequency_hz: float, max_damping: float) -> CampbellResult:
-    filtered = []
-    for a in analyses:
-        cols = _kept(a, max_damping)
-        filtered.append(ModalAnalysis(tuple(a.modes[k] for k in cols), a.shapes[:, cols], a.mac_vectors[:, cols],
-                                      a.state_names, a.rotor_speed_rpm, a.wind_m_s, a.meta))
-    tracked, tracks = track_modes(filtered, max_frequency_hz=max_frequency_hz)
+    tracked, tracks = track_modes([a.subset(_kept(a, max_damping)) for a in analyses], max_frequency_hz=max_frequency_hz)
     return CampbellResult(sweep, tuple(tracked), tuple(tracks))
 
 
@@ -222,16 +220,26 @@ def campbell_figure(result: CampbellResult, *, max_frequency_hz: float = 8.0, ha
     return fig
 
 
+def _same_branch(a: ModalAnalysis, b: ModalAnalysis, name: str) -> bool:
+    """Whether the track ``name`` joins one eigenvalue branch from point a to point b: MAC (or that with
+    the conjugate) at least 0.2, the tracking's ``min_mac``; below it the track jumps across a veering."""
+    u, v = a.mac_vectors[:, [a.names.index(name)]], b.mac_vectors[:, [b.names.index(name)]]
+    return max(float(mac(u, v)[0, 0]), float(mac(u, np.conj(v))[0, 0])) >= 0.2
+
+
 def crossings(result: CampbellResult, harmonic: int, *, max_frequency_hz: float = 8.0) -> list[dict[str, float | str]]:
     """Where the ``harmonic`` x P line crosses a tracked mode's frequency (linear interpolation
-    between sweep points): [{mode, x (rpm or m/s), frequency_hz}]."""
+    between sweep points): [{mode, x (rpm or m/s), frequency_hz}]. A track's jump across a veering
+    (the tracking keeps a track on its family there) is no crossing: neither eigenvalue branch
+    meets the line."""
     out: list[dict[str, float | str]] = []
     x, p = result.x, harmonic * rotor_harmonics(result)
     for tr in result.tracks:
         f = result.track_values(tr.name)
         d = f - p
         for i in range(len(x) - 1):
-            if np.isfinite(d[i]) and np.isfinite(d[i + 1]) and d[i] * d[i + 1] < 0 and f[i] <= max_frequency_hz:
+            if (np.isfinite(d[i]) and np.isfinite(d[i + 1]) and d[i] * d[i + 1] < 0 and f[i] <= max_frequency_hz
+                    and _same_branch(result.points[i], result.points[i + 1], tr.name)):
                 s = d[i] / (d[i] - d[i + 1])
                 out.append({"mode": tr.name, "x": float(x[i] + s * (x[i + 1] - x[i])),
                             "frequency_hz": float(f[i] + s * (f[i + 1] - f[i]))})
