@@ -92,7 +92,7 @@ def do_mpc_controller(model, settings: NmpcSettings):  # noqa: ANN001, ANN201
                                 "ipopt.max_iter": settings.max_iter, "ipopt.tol": settings.tol,
                                 "ipopt.acceptable_tol": 1e3 * settings.tol, "ipopt.acceptable_iter": 2,
                                 "ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-8,
-                                "ipopt.warm_start_mult_bound_push": 1e-8, "ipopt.mu_init": 1e-4,
+                                "ipopt.warm_start_mult_bound_push": 1e-8, "ipopt.mu_init": 1e-3,
                                 "ipopt.nlp_scaling_method": "gradient-based"}
     s = settings
     lterm = s.w_power * ((power - pref) / p["rated_power"]) ** 2 + s.w_tower * (x[4] / 0.1) ** 2 \

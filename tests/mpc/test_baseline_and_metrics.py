@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from wecs_ocp.mpc.baseline import GainScheduledPi, gain_schedule, pitch_power_gain
+from wecs_ocp.mpc.baseline import GainScheduledPi, PiSettings, gain_schedule, pitch_power_gain, power_resonance
 from wecs_ocp.mpc.closed_loop import damage_equivalent_load
 
 
@@ -21,7 +21,7 @@ def test_pole_placement_gives_the_bandwidth(cmodel):
     for G, kp, ki in zip(sc.gain, sc.k_p, sc.k_i, strict=True):
         # closed loop of G/(tau s + 1) with kp + ki/s: tau s^2 + (1 + |G| kp) s + |G| ki = 0
         roots = np.roots([tau, 1 + abs(G) * kp, abs(G) * ki])
-        assert np.min(np.abs(roots + 2.0)) < 1e-6
+        assert np.min(np.abs(roots + 1.0)) < 1e-6
 
 
 def test_anti_windup_holds_the_integrator_at_fine_pitch(cmodel):
@@ -39,3 +39,40 @@ def test_del_of_a_sine_is_its_range():
     s = 3.0 * np.sin(2 * np.pi * t)
     assert damage_equivalent_load(s, 4, 10.0) == pytest.approx(6.0, rel=2e-2)
     assert damage_equivalent_load(s, 10, 10.0) == pytest.approx(6.0, rel=2e-2)
+
+
+def test_notch_removes_a_sine_at_its_frequency_and_passes_the_mean(cmodel):
+    """Steady-state response of the discrete notch: a constant passes unchanged, a sine at the
+    notch frequency dies out, one at a tenth of it passes with its amplitude (analytic |N(jw)|)."""
+    wn, T = 2.4, 0.05
+    t = T * np.arange(4000)
+    pi = GainScheduledPi(cmodel, PiSettings(notch_frequency=wn), pitch0=0.2)
+    assert [pi._filter(750e3) for _ in range(50)] == pytest.approx([750e3] * 50, rel=1e-12)
+    for w, expected in ((wn, 0.0), (wn / 10, 1.0 / np.hypot(1.0, 2 * 0.25 * 0.1 / (1 - 0.01)))):
+        pi = GainScheduledPi(cmodel, PiSettings(notch_frequency=wn), pitch0=0.2)
+        y = np.array([pi._filter(750e3 + 1e5 * np.sin(w * tk)) for tk in t])
+        half = slice(len(t) // 2, None)   # after the transient: fit a sine at w
+        basis = np.column_stack([np.sin(w * t[half]), np.cos(w * t[half]), np.ones(len(t) - len(t) // 2)])
+        coef = np.linalg.lstsq(basis, y[half], rcond=None)[0]
+        assert np.hypot(*coef[:2]) / 1e5 == pytest.approx(expected, abs=0.01)
+        assert coef[2] == pytest.approx(750e3, rel=1e-3)
+
+
+def test_notch_settings_are_checked():
+    with pytest.raises(Exception, match="Nyquist"):
+        PiSettings(notch_frequency=100.0)
+
+
+@pytest.mark.slow
+def test_power_resonance_is_a_lightly_damped_mode_of_the_plant(turbine):
+    """The resonance the PI's notch sits on is an eigenvalue of the linearised dq plant: a pair with
+    damped frequency within 2 % of it and damping ratio below 0.1."""
+    from wecs_ocp.linear.linearize import linearize
+    from wecs_ocp.linear.trim import operating_point
+    from wecs_ocp.model.turbine import build_model
+
+    model = build_model(turbine, "dq", pitch_input="angle")
+    w = power_resonance(model, 16.0)
+    lam = np.linalg.eigvals(np.asarray(linearize(operating_point(model, 16.0), outputs=[]).A))
+    near = lam[np.abs(lam.imag - w) < 0.02 * w]
+    assert near.size and np.min(-near.real / np.abs(near)) < 0.1

@@ -38,11 +38,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _wind(args: argparse.Namespace, hub_height: float, diameter: float, dt: float):  # noqa: ANN202
-    from ..wind import extreme_operating_gust, turbulence
+    from ..wind import extreme_operating_gust, rotor_effective, turbulence
     if args.wind == "eog":
         return extreme_operating_gust(args.mean_wind, args.t_end / 4, args.t_end + 1.0, rotor_diameter=diameter,
                                       hub_height=hub_height, dt=dt)
-    return turbulence(args.mean_wind, args.t_end + 1.0, seed=args.seed, hub_height=hub_height, ti=args.ti, dt=dt)
+    # the plants take one wind for the whole disc: the rotor-effective wind of the hub point series
+    return rotor_effective(turbulence(args.mean_wind, args.t_end + 1.0, seed=args.seed, hub_height=hub_height,
+                                      ti=args.ti, dt=dt), diameter / 2)
 
 
 def run_mpc(args: argparse.Namespace) -> int:

@@ -12,6 +12,18 @@ k_i = 1 / (|G| lambda_c) cancels the lag and places the single closed-loop pole 
 -1 / lambda_c (the bandwidth). The gains are scheduled on the pitch reference through the
 equilibrium pitch of each wind speed.
 
+Notch filter (as ROSCO's ``F_NotchType`` on its speed signal): the measured power passes a
+second-order notch N(s) = (s^2 + w_n^2) / (s^2 + 2 zeta_n w_n s + w_n^2) (Tustin, pre-warped
+at w_n) at the frequency of the plant's largest pitch-to-power resonance. The full turbine's
+blades are soft edgewise (the paper's E), and their collective edge mode, coupled with the
+drivetrain and the generator's slip stiffness, makes a 0.39 Hz resonance at 16 m/s with 21 times
+the steady gain (:func:`power_resonance` on the dq preset): without the notch, a PI at 2 rad/s
+has a negative phase margin there and limit-cycles (measured: +-1 MW power swings), and even at
+0.5 rad/s its loop gain at the resonance exceeds 1. With the notch (zeta_n = 0.25, ROSCO's
+default denominator damping) the default 1 rad/s loop has a 57 deg phase margin and a gain margin
+of 2.1 on the linearised dq plant at 16 m/s. The rigid control model does not have this mode,
+so the notch frequency comes from the plant's own linearisation.
+
 Anti-windup: the integrator is clamped so that the reference stays within the pitch range
 (conditional integration with back-calculation to the clip). The PI drives the turbine's own
 servo position loop (``pitch_input="angle"``: the same servo as the MPC, plus its inner loop).
@@ -22,25 +34,35 @@ from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
+import scipy.linalg
 
 from ..errors import ParameterError
+from ..model.turbine import TurbineModel
 from .model import ControlModel
 
 
 @dataclass(frozen=True)
 class PiSettings:
     """Baseline settings: ``bandwidth`` (rad/s, the closed-loop pole), ``servo_time_constant`` (s),
-    ``winds`` (m/s, the scheduling points), ``sample_time`` (s)."""
+    ``winds`` (m/s, the scheduling points), ``sample_time`` (s), ``notch_frequency`` (rad/s of the
+    power notch; None: no notch) and ``notch_damping`` (-, its denominator damping)."""
 
-    bandwidth: float = 2.0
+    bandwidth: float = 1.0
     servo_time_constant: float = 0.125
     winds: tuple[float, ...] = (13.0, 14.0, 16.0, 18.0, 20.0, 22.0, 24.0)
     sample_time: float = 0.05
+    notch_frequency: float | None = None
+    notch_damping: float = 0.25
 
     def __post_init__(self) -> None:
         if not (self.bandwidth > 0 and self.servo_time_constant > 0 and self.sample_time > 0 and len(self.winds) >= 2):
             raise ParameterError("PiSettings: bandwidth, servo time constant and sample time must be positive and "
                                  f"at least two scheduling winds given; got {self}")
+        if self.notch_frequency is not None and not (0 < self.notch_frequency < np.pi / self.sample_time
+                                                     and self.notch_damping > 0):
+            raise ParameterError(f"PiSettings: the notch frequency must lie between 0 and the Nyquist frequency "
+                                 f"{np.pi / self.sample_time:.4g} rad/s and its damping be positive; got "
+                                 f"{self.notch_frequency} rad/s, {self.notch_damping}")
 
 
 @dataclass(frozen=True)
@@ -69,6 +91,25 @@ def pitch_power_gain(model: ControlModel, wind: float) -> tuple[float, float]:
     J = ca.Function("lin", [xs, beta], [ca.jacobian(f, xs), ca.jacobian(f, beta), ca.jacobian(p, xs), ca.jacobian(p, beta)])
     A, B, C, D = (np.array(v) for v in J(x_eq[keep], x_eq[i_beta]))
     return float(x_eq[i_beta]), float((D - C @ np.linalg.solve(A, B)).item())
+
+
+def power_resonance(model: TurbineModel, wind: float, *, band: tuple[float, float] = (0.5, 30.0)) -> float:
+    """Frequency (rad/s) of the largest gain of the collective pitch-to-electrical-power response of
+    the full turbine ``model`` (exact linearisation at its operating point at ``wind``, m/s) within
+    ``band`` (rad/s): where the PI's notch goes."""
+    from ..linear.linearize import linearize
+    from ..linear.trim import operating_point
+
+    op = operating_point(model, wind)
+    sys = linearize(op)
+    pitch_inputs = [sys.input_labels.index(n) for n in model.pitch_inputs()]
+    row = sys.output_labels.index(model.signals["electrical_power"].replace(".", ":"))
+    A, B, C, D = (np.asarray(m) for m in (sys.A, sys.B, sys.C, sys.D))
+    b, d = B[:, pitch_inputs].sum(axis=1), D[row, pitch_inputs].sum()
+    w = np.geomspace(band[0], band[1], 600)
+    lu = [scipy.linalg.lu_factor(1j * x * np.eye(A.shape[0]) - A) for x in w]
+    gain = np.array([abs(C[row] @ scipy.linalg.lu_solve(f, b) + d) for f in lu])
+    return float(w[int(np.argmax(gain))])
 
 
 def gain_schedule(model: ControlModel, settings: PiSettings | None = None) -> GainSchedule:
@@ -102,6 +143,8 @@ class GainScheduledPi:
         self.rated, self.lo, self.hi = p["rated_power"], p["pitch_min"], p["pitch_max"]
         self.integral = float(pitch0)
         self.reference = float(pitch0)
+        self._notch = _notch_coefficients(self.settings) if self.settings.notch_frequency is not None else None
+        self._notch_state = None
 
     def gains(self, pitch: float) -> tuple[float, float]:
         """(k_p, k_i) scheduled on the pitch (rad), held constant beyond the schedule."""
@@ -110,7 +153,7 @@ class GainScheduledPi:
 
     def step(self, power: float) -> float:
         """One sample: the pitch reference from the measured electrical power (W)."""
-        e = power - self.rated
+        e = self._filter(power) - self.rated
         k_p, k_i = self.gains(self.reference)
         integral = self.integral + k_i * e * self.settings.sample_time
         ref = k_p * e + integral
@@ -119,3 +162,24 @@ class GainScheduledPi:
             integral = clipped - k_p * e
         self.integral, self.reference = integral, clipped
         return clipped
+
+    def _filter(self, power: float) -> float:
+        """The notch on the measured power (transposed direct form II; starts in steady state)."""
+        if self._notch is None:
+            return power
+        b, a = self._notch
+        if self._notch_state is None:   # steady state at the first sample: unit DC gain
+            self._notch_state = np.array([power * (b[1] + b[2] - a[1] - a[2]), power * (b[2] - a[2])])
+        z = self._notch_state
+        y = b[0] * power + z[0]
+        self._notch_state = np.array([b[1] * power - a[1] * y + z[1], b[2] * power - a[2] * y])
+        return float(y)
+
+
+def _notch_coefficients(s: PiSettings) -> tuple[np.ndarray, np.ndarray]:
+    """Tustin (pre-warped at w_n) biquad of (s^2 + w_n^2) / (s^2 + 2 zeta w_n s + w_n^2): (b, a), a[0] = 1."""
+    wn, z, T = float(s.notch_frequency), s.notch_damping, s.sample_time
+    k = wn / np.tan(wn * T / 2)             # s = k (1 - 1/q) / (1 + 1/q), exact at w_n
+    num = np.array([k**2 + wn**2, 2 * (wn**2 - k**2), k**2 + wn**2])
+    den = np.array([k**2 + 2 * z * wn * k + wn**2, 2 * (wn**2 - k**2), k**2 - 2 * z * wn * k + wn**2])
+    return num / den[0], den / den[0]

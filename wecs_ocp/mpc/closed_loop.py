@@ -14,12 +14,13 @@ tower-base fore-aft moment and the low-speed-shaft torque (Woehler exponent m = 
 blade-1 root flapwise moment (m = 10): DEL = (sum_i n_i S_i^m / N_eq)^(1/m) with S_i the cycle
 ranges and N_eq the run's duration in seconds (a 1 Hz equivalent load); the largest constraint
 violation as a fraction of its limit (voltage, current, pitch range, pitch rate; 0 if none);
-for the MPC the solve time (median, maximum), the median iteration count and the fallbacks.
+for the MPC the solve time (median, maximum), the median iteration count and the fallbacks; for
+the PI the frequency of its power notch (``notch_frequency_hz``, NaN without one).
 """
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -27,7 +28,7 @@ from ..errors import ParameterError
 from ..model.turbine import build_model
 from ..parameters import Turbine
 from ..wind import WindSeries
-from .baseline import GainScheduledPi, PiSettings
+from .baseline import GainScheduledPi, PiSettings, power_resonance
 from .estimator import ExtendedKalmanFilter
 from .model import MEASUREMENTS, ControlModel, control_model
 from .nmpc import MpcSolveError, MpcStep, NmpcController, NmpcSettings
@@ -50,12 +51,16 @@ class ClosedLoopSettings:
         (with the true hub wind).
     preview : {"persistence", "perfect"}
         The MPC's wind over the horizon: the current estimate held, or the true future hub wind.
+    pi_notch : bool
+        Give the PI the notch of :func:`~.baseline.power_resonance` on the full plant (at the run's
+        mean wind) unless ``pi.notch_frequency`` is set; the control-model plant has no notch.
     nmpc : NmpcSettings; pi : PiSettings
     """
 
     plant: str = "dq"
     estimator: str = "ekf"
     preview: str = "persistence"
+    pi_notch: bool = True
     nmpc: NmpcSettings = field(default_factory=NmpcSettings)
     pi: PiSettings = field(default_factory=PiSettings)
 
@@ -88,6 +93,7 @@ class ClosedLoopResult:
     fallbacks: list[tuple[float, str, tuple[str, ...]]]
     limits: dict[str, float]
     rated_power: float
+    notch_frequency: float | None = None
 
 
 def _plant(turbine: Turbine, settings: ClosedLoopSettings, controller: str, model: ControlModel) -> SampledPlant | ModelPlant:
@@ -152,7 +158,10 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries, t_end: float, controller
             if s.estimator == "ekf" else None
         N = mpc.settings.horizon_steps
     else:
-        pi = GainScheduledPi(cm, s.pi, pitch0=pitch0)
+        pi_settings = s.pi
+        if s.pi_notch and pi_settings.notch_frequency is None and isinstance(plant, SampledPlant):
+            pi_settings = replace(pi_settings, notch_frequency=power_resonance(plant.model, float(np.mean(v))))
+        pi = GainScheduledPi(cm, pi_settings, pitch0=pitch0)
     for k in range(n):
         meas: PlantSample = plant.sample(x, command, float(v[k]))
         wind_est = float(v[k])
@@ -191,7 +200,8 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries, t_end: float, controller
     limits = {k: p[k] for k in ("voltage_limit", "current_limit", "pitch_min", "pitch_max", "pitch_rate_limit")}
     return ClosedLoopResult(controller=controller, data={c: arr[:, j] for j, c in enumerate(COLUMNS)}, settings=s,
                             solve_times=np.array(solve_times), iterations=np.array(iterations, dtype=float),
-                            fallbacks=fallbacks, limits=limits, rated_power=p["rated_power"])
+                            fallbacks=fallbacks, limits=limits, rated_power=p["rated_power"],
+                            notch_frequency=None if controller == "mpc" else pi.settings.notch_frequency)
 
 
 def damage_equivalent_load(signal: np.ndarray, m: float, n_eq: float) -> float:
@@ -231,6 +241,8 @@ def metrics(result: ClosedLoopResult) -> dict[str, float | int]:
         "blade_root_del_nm": damage_equivalent_load(d["blade_root_moment"], 10, duration),
         "constraint_violation_max": constraint_violation(result),
     }
+    if result.controller == "pi":
+        out["notch_frequency_hz"] = float("nan") if result.notch_frequency is None else result.notch_frequency / (2 * np.pi)
     if result.controller == "mpc":
         st = result.solve_times
         out.update(solve_time_median_s=float(np.median(st)) if st.size else float("nan"),

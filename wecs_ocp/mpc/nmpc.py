@@ -233,7 +233,7 @@ class NmpcController:
             opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": s.max_iter,
                     "ipopt.tol": s.tol, "ipopt.acceptable_tol": 1e3 * s.tol, "ipopt.acceptable_iter": 2,
                     "ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-8,
-                    "ipopt.warm_start_mult_bound_push": 1e-8, "ipopt.mu_init": 1e-4,
+                    "ipopt.warm_start_mult_bound_push": 1e-8, "ipopt.mu_init": 1e-3,
                     "ipopt.nlp_scaling_method": "gradient-based", "error_on_fail": False}
             self._solver = ca.nlpsol("nmpc", "ipopt", nlp, opts)
             cold = {k: v for k, v in opts.items() if not k.startswith("ipopt.warm_start") and k != "ipopt.mu_init"}

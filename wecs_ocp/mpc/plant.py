@@ -56,10 +56,18 @@ class SampledPlant:
     rtol, atol : float
         Integrator tolerances (default 1e-4: with 1e-6 the gear-mesh deflections, of order 1e-6 m,
         drive CVODES to 40 times as many steps, 0.7 s per 50 ms sample of the dq plant against
-        85 ms; the effect of the looser tolerance on the metrics has not been measured).
+        85 ms).
+    max_order : int
+        Largest BDF order (default 3). The lightly damped kHz gear-mesh modes sit near the
+        imaginary axis, where BDF orders 4 and 5 are not stable: at the default order 5, CVODES
+        fell into runs of 1300-1600 steps per 50 ms sample in turbulence (the PI closed loop at
+        16 m/s: 0.51 s per sample on average, 1.9 s at most); at order 3, 0.078 s on average and
+        0.11 s at most, and the electrical power differs from the order-5 run by 6 kW RMS (30 kW
+        at most) against its own 105 kW standard deviation over the same 5 s: both at 1e-4.
     """
 
-    def __init__(self, model: TurbineModel, sample_time: float, *, rtol: float = 1e-4, atol: float = 1e-4) -> None:
+    def __init__(self, model: TurbineModel, sample_time: float, *, rtol: float = 1e-4, atol: float = 1e-4,
+                 max_order: int = 3) -> None:
         if not sample_time > 0:
             raise ParameterError(f"SampledPlant: sample_time must be positive, got {sample_time}")
         self.model, self.sample_time = model, sample_time
@@ -74,7 +82,7 @@ class SampledPlant:
             u[i] = par[0]
         ode, alg = dae.function(tau, x, z, ca.vertcat(*u), ca.MX(0, 1))
         spec = {"x": x, "p": par, "t": tau, "ode": ode}
-        opts: dict[str, object] = {"abstol": atol, "reltol": rtol}
+        opts: dict[str, object] = {"abstol": atol, "reltol": rtol, "max_order": max_order}
         if dae.n_z:
             spec.update(z=z, alg=alg)
             self._integrator = ca.integrator("plant", "idas", spec, 0.0, sample_time, {**opts, "calc_ic": True})

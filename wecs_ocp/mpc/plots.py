@@ -18,7 +18,7 @@ def plot_time_series(results: dict[str, ClosedLoopResult], folder: Path, stem: s
     for name, r in results.items():
         d = r.data
         if name == next(iter(results)):
-            ax[0].plot(d["time"], d["wind"], "k", lw=0.8, label="hub wind")
+            ax[0].plot(d["time"], d["wind"], "k", lw=0.8, label="wind (plant input)")
         if name == "mpc" and r.settings.estimator == "ekf":
             ax[0].plot(d["time"], d["wind_estimate"], lw=0.8, label="EKF estimate")
         ax[1].plot(d["time"], d["power"] / 1e3, lw=0.8, label=name)
