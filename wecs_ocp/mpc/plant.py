@@ -17,9 +17,9 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..errors import ParameterError, SimulationError
+from ..errors import ParameterError, SimulationError, TrimError
 from ..guards import check_finite
-from ..linear.trim import steady_state
+from ..linear.trim import operating_point, steady_state
 from ..model.turbine import TurbineModel, build_model
 from .model import ControlModel
 
@@ -129,7 +129,10 @@ class SampledPlant:
         m = self.model
         angle = m if m.pitch_input == "angle" else build_model(m.turbine, m.preset.name, pitch_input="angle",
                                                                shear_exponent=m.shear_exponent)
-        op = steady_state(angle, wind, pitch)
+        try:
+            op = steady_state(angle, wind, pitch)
+        except TrimError:   # far from the default guess (high pitch): start from the scheduled operating point
+            op = steady_state(angle, wind, pitch, guess=operating_point(angle, wind))
         if m.pitch_input == "angle":
             return op.x, pitch
         values = dict(zip(angle.dae.state_names, op.x, strict=True))
