@@ -31,14 +31,20 @@ class EkfSettings:
     process_std : (8,) tuple
         Process noise of the model states per sample.
     wind_std : float (m/s)
-        Random-walk step of the wind per sample.
+        Random-walk step of the wind per sample (default 0.02 m/s). The filter's wind absorbs
+        every power error of the control model, including the plant's 0.39 Hz edge-drivetrain
+        resonance that the rigid model does not have (docs/mpc.md); with a fast wind (0.1 m/s
+        per sample) the estimate followed that resonance and the MPC fed it back: 14 m/s, 30 s,
+        seed 1, dq plant: power RMS error 165 kW, pitch travel 91 deg, tower-base DEL 2.5 MN m;
+        with 0.02 m/s: 124 kW, 33 deg, 0.91 MN m (full-state feedback with the true wind:
+        77 kW, 56 deg, 1.8 MN m).
     measurement_std : (5,) tuple
         Generator speed (rad/s), pitch (rad), current (A), tower-top acceleration (m/s^2), power (W).
     rk4_steps : int
     """
 
     process_std: tuple[float, ...] = (1e-3, 1e-3, 1e-5, 1e-4, 1e-3, 0.5, 1e-3, 1e-4)
-    wind_std: float = 0.1
+    wind_std: float = 0.02
     measurement_std: tuple[float, ...] = (0.05, 1e-3, 0.5, 0.02, 3e4)
     rk4_steps: int = 10
 
