@@ -38,6 +38,7 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sps
 
+from ..collocation import radau_differentiation
 from ..errors import ParameterError
 from ..model.turbine import TurbineModel, with_options
 from .trim import _fail, _newton, _sparse, cyclic_states, steady_state
@@ -46,27 +47,6 @@ from .trim import _fail, _newton, _sparse, cyclic_states, steady_state
 INTERVALS = 48
 #: Degree of the Radau IIA collocation polynomial in each interval.
 DEGREE = 4
-
-
-def _radau_differentiation(degree: int) -> tuple[np.ndarray, np.ndarray]:
-    """Radau IIA points of the unit interval and the derivatives of its Lagrange basis.
-
-    Returns
-    -------
-    c : ndarray (degree + 1,)
-        0 (the interval start) and the ``degree`` Radau points, the last one 1.
-    D : ndarray (degree + 1, degree + 1)
-        ``D[l, j]`` = dL_l/dtau at c_j, L_l the Lagrange polynomial through the points c.
-    """
-    c = np.array([0.0, *ca.collocation_points(degree, "radau")])
-    D = np.empty((degree + 1, degree + 1))
-    for k in range(degree + 1):
-        basis = np.poly1d([1.0])
-        for m in range(degree + 1):
-            if m != k:
-                basis *= np.poly1d([1.0, -c[m]]) / (c[k] - c[m])
-        D[k] = np.polyder(basis)(c)
-    return c, D
 
 
 def _derivative_operator(intervals: int, degree: int, D: np.ndarray) -> sps.csc_matrix:
@@ -140,7 +120,7 @@ def periodic_steady_state(model: TurbineModel, wind: float, pitch: float = 0.0, 
     dae = sim.dae
     n_x, n_z, M = dae.n_x, dae.n_z, intervals * degree
     (i_psi,) = cyclic_states(sim)
-    c, D = _radau_differentiation(degree)
+    c, D = radau_differentiation(degree)
     tau = ((np.arange(intervals)[:, None] + c[None, 1:]) / intervals).ravel()   # the collocation points
     h = 1.0 / intervals
 

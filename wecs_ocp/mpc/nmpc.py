@@ -37,6 +37,7 @@ from dataclasses import dataclass, field, replace
 import casadi as ca
 import numpy as np
 
+from ..collocation import radau_differentiation
 from ..errors import MpcError, ParameterError
 from ..guards import check_finite
 from .model import STATES, ControlModel
@@ -161,15 +162,7 @@ class NmpcController:
     def _build(self) -> None:
         m, s, p = self.model, self.settings, self.model.params
         N, nx, d, h = s.horizon_steps, m.nx, s.collocation_degree, s.sample_time
-        tau = [0.0, *ca.collocation_points(d, "radau")]
-        C = np.zeros((d + 1, d + 1))   # C[r, j]: derivative of the r-th Lagrange polynomial at tau_j
-        for r in range(d + 1):
-            poly = np.poly1d([1.0])
-            for q in range(d + 1):
-                if q != r:
-                    poly *= np.poly1d([1.0, -tau[q]]) / (tau[r] - tau[q])
-            dpoly = np.polyder(poly)
-            C[r] = [dpoly(t) for t in tau]
+        _, C = radau_differentiation(d)   # C[r, j]: derivative of the r-th Lagrange polynomial at point j
         sc, off = ca.DM(STATE_SCALE), ca.DM(self._offset)
         Xs = [ca.SX.sym(f"X{k}", nx) for k in range(N + 1)]
         Xcs = [[ca.SX.sym(f"X{k}_{j}", nx) for j in range(d)] for k in range(N)]
