@@ -5,7 +5,7 @@ Run on demand (not a test):  python benchmarks/bench_mpc.py [--t-end 6]
 Scenario: the control model as the plant (so that every solver sees the same states; RK4, 2 ms
 steps), full-state feedback, persistence of the true hub wind, IEC normal turbulence at 16 m/s,
 TI 0.14, seed 1, T_s = 50 ms, horizon N = 40 (2 s), Radau collocation of degree 2, starting at
-the rated-power equilibrium. Three controllers in the same run:
+the rated-power equilibrium. Five controllers in the same run:
 
 - ``wecs-ocp IPOPT``: :class:`~wecs_ocp.mpc.nmpc.NmpcController` (its NLP, warm start);
 - ``do-mpc IPOPT``: do-mpc 5.1 on the same continuous model (the control model's ODE), horizon,
@@ -15,10 +15,13 @@ the rated-power equilibrium. Three controllers in the same run:
   ``compile_nlp`` is not used) and with IPOPT's options set explicitly to ours (do-mpc 5.1 does
   not apply its own defaults). Not in do-mpc's problem: the pitch-rate move penalty (do-mpc's
   rterm is on inputs only) and the rotor-speed soft limit (inactive here);
-- ``wecs-ocp RTI``: one SQP iteration per sample (``sqpmethod``, ``qrqp``).
+- ``wecs-ocp fatrop``: the same NLP solved to convergence by fatrop on its stage structure;
+- ``wecs-ocp RTI``: the real-time iteration, one SQP iteration per sample (``sqpmethod``, exact
+  Hessian, HPIPM on the stage structure); the real-time controller;
+- ``RTI qrqp``: the same with CasADi's ``qrqp`` (no structure) as the QP solver, for comparison.
 
 Printed: median and maximum solve time per sample (wall clock of the solver call), their ratio to
-T_s, the median iteration count, the realised closed-loop cost sum_k w_P ((P_k - P_rated) / P_rated)^2
+T_s (the targets: median <= 0.2, maximum < 1), the median iteration count, the realised closed-loop cost sum_k w_P ((P_k - P_rated) / P_rated)^2
 + w_du ((u_k - u_{k-1}) / V_lim)^2, and the power RMS error; and the speed ratio do-mpc / wecs-ocp.
 """
 from __future__ import annotations
@@ -56,8 +59,9 @@ def closed_loop(step, plant, model, wind, n):  # noqa: ANN001, ANN201
     return np.array(times), np.array(iters), np.array(power), np.array(moves), fails
 
 
-def ours(model, solver):  # noqa: ANN001, ANN201
-    ctl = NmpcController(model, NmpcSettings(sample_time=TS, horizon_steps=N, collocation_degree=2, solver=solver))
+def ours(model, solver, qp_solver="hpipm"):  # noqa: ANN001, ANN201
+    ctl = NmpcController(model, NmpcSettings(sample_time=TS, horizon_steps=N, collocation_degree=2, solver=solver,
+                                             qp_solver=qp_solver))
 
     def step(x, v, u_prev):  # noqa: ANN001, ANN202
         try:
@@ -151,8 +155,9 @@ def main(argv: list[str] | None = None) -> int:
     _, s_ipopt = ours(model, "ipopt")
     rows["wecs-ocp IPOPT"] = closed_loop(s_ipopt, plant, model, wind, n)
     rows["do-mpc IPOPT"] = closed_loop(do_mpc_controller(model, settings), plant, model, wind, n)
-    _, s_rti = ours(model, "rti")
-    rows["wecs-ocp RTI"] = closed_loop(s_rti, plant, model, wind, n)
+    rows["wecs-ocp fatrop"] = closed_loop(ours(model, "fatrop")[1], plant, model, wind, n)
+    rows["wecs-ocp RTI"] = closed_loop(ours(model, "rti", "hpipm")[1], plant, model, wind, n)
+    rows["RTI qrqp"] = closed_loop(ours(model, "rti", "qrqp")[1], plant, model, wind, n)
     P_r, V = model.params["rated_power"], model.params["voltage_limit"]
     print(f"{n} samples of {TS * 1e3:g} ms, horizon {N} ({N * TS:g} s), 16 m/s TI 0.14 seed 1, control-model plant")
     print(f"{'controller':16s} {'median ms':>10s} {'max ms':>9s} {'median/Ts':>10s} {'max/Ts':>8s} {'iters':>6s} "

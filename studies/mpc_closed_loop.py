@@ -2,8 +2,9 @@
 
 Runs mean winds of 14, 16 and 20 m/s (IEC normal turbulence, TI 0.14, Kaimal at the hub, as the
 rotor-effective wind of the 23.4 m rotor: the plants take one wind for the whole disc) with seeds 1, 2 and 3,
-three controllers against the ``dq`` plant: the MPC with the EKF and persistence of its wind
-estimate (``mpc``), the MPC with the EKF and a perfect preview of the rotor-effective wind
+four controllers against the ``dq`` plant: the MPC (IPOPT) with the EKF and persistence of its wind
+estimate (``mpc``), the real-time iteration (one SQP step on HPIPM per sample, ``mpc-rti``) with the
+same estimate, the MPC with the EKF and a perfect preview of the rotor-effective wind
 (``mpc-preview``, lidar-like) and the PI (``pi``, with its notch), and writes
 studies/out/mpc_closed_loop.csv (one row per run and controller), mpc_closed_loop_summary.csv
 (means over the seeds, with the MPC's change against the PI), time-series figures of the first
@@ -15,13 +16,14 @@ control model as the plant (smoke test).
 ``--winds`` runs a subset (e.g. one wind per process on a multi-core machine, each with its own
 ``--out``).
 
-The full study takes about 12 minutes per wind and seed here (each 50 ms sample of the dq plant
-about 80 ms of integration, the NMPC about 30 ms).
+The full study takes about 15 minutes per wind and seed here (each 50 ms sample of the dq plant
+about 80 ms of integration per controller, the IPOPT solve about 30 ms, the RTI 10 ms).
 """
 from __future__ import annotations
 
 import argparse
 import csv
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -59,10 +61,12 @@ def main(argv: list[str] | None = None) -> int:
     t_end = 2.0 if args.fast else args.t_end
     plant = "model" if args.fast else "dq"
     nmpc_settings = NmpcSettings(horizon_steps=20 if args.fast else 40, collocation_degree=2)
-    # the MPC with each preview (the EKF's estimate held, or the true rotor-effective wind ahead) and the PI
-    runs = {"mpc": ("mpc", "persistence"), "mpc-preview": ("mpc", "perfect"), "pi": ("pi", "persistence")}
+    # the MPC (IPOPT) with each preview (the EKF's estimate held, or the true rotor-effective wind
+    # ahead), the real-time iteration with persistence, and the PI
+    runs = {"mpc": ("mpc", "persistence", "ipopt"), "mpc-rti": ("mpc", "persistence", "rti"),
+            "mpc-preview": ("mpc", "perfect", "ipopt"), "pi": ("pi", "persistence", "ipopt")}
     model = control_model(turbine)
-    nmpc = NmpcController(model, nmpc_settings)
+    controllers = {solver: NmpcController(model, replace(nmpc_settings, solver=solver)) for solver in ("ipopt", "rti")}
     args.out.mkdir(parents=True, exist_ok=True)
     rows = []
     for mean in winds:
@@ -71,12 +75,14 @@ def main(argv: list[str] | None = None) -> int:
                                dt=nmpc_settings.sample_time)
             wind = rotor_effective(point, turbine.rotor_radius)   # the plants' uniform inflow
             results = {}
-            for label, (controller, preview) in runs.items():
-                settings = ClosedLoopSettings(plant=plant, estimator="ekf", preview=preview, nmpc=nmpc_settings)
+            for label, (controller, preview, solver) in runs.items():
+                nmpc = controllers[solver]
+                settings = ClosedLoopSettings(plant=plant, estimator="ekf", preview=preview, nmpc=nmpc.settings)
                 results[label] = run_closed_loop(turbine, wind, t_end, controller, settings, model=model, nmpc=nmpc)
             for c, r in results.items():
                 m = metrics(r)
-                rows.append({"mean_wind_m_s": mean, "seed": seed, "controller": c, "preview": runs[c][1], **m})
+                rows.append({"mean_wind_m_s": mean, "seed": seed, "controller": c, "preview": runs[c][1],
+                             "solver": runs[c][2] if runs[c][0] == "mpc" else "", **m})
                 print(f"{mean:5.1f} m/s seed {seed} {c:11s}: power RMS error {m['power_rms_error_w'] / 1e3:7.1f} kW, "
                       f"pitch travel {m['pitch_travel_deg']:7.1f} deg, tower DEL {m['tower_base_del_nm'] / 1e6:6.3f} MN m",
                       flush=True)
@@ -89,13 +95,14 @@ def main(argv: list[str] | None = None) -> int:
         w.writerows(rows)
     with open(args.out / "mpc_closed_loop_summary.csv", "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["mean_wind_m_s", "metric", "mpc", "mpc_preview", "pi", "mpc_vs_pi_percent", "mpc_preview_vs_pi_percent"])
+        mpcs = [c for c in runs if c != "pi"]
+        w.writerow(["mean_wind_m_s", "metric", *[c.replace("-", "_") for c in runs],
+                    *[f"{c.replace('-', '_')}_vs_pi_percent" for c in mpcs]])
         for mean in winds:
             for k in KEYS:
                 vals = {c: _mean([r[k] for r in rows if r["mean_wind_m_s"] == mean and r["controller"] == c]) for c in runs}
-                change = {c: 100 * (vals[c] / vals["pi"] - 1) if vals["pi"] else float("nan") for c in ("mpc", "mpc-preview")}
-                w.writerow([mean, k, f"{vals['mpc']:.6g}", f"{vals['mpc-preview']:.6g}", f"{vals['pi']:.6g}",
-                            f"{change['mpc']:.1f}", f"{change['mpc-preview']:.1f}"])
+                change = {c: 100 * (vals[c] / vals["pi"] - 1) if vals["pi"] else float("nan") for c in mpcs}
+                w.writerow([mean, k, *[f"{vals[c]:.6g}" for c in runs], *[f"{change[c]:.1f}" for c in mpcs]])
     print(f"written: {args.out / 'mpc_closed_loop.csv'}, {args.out / 'mpc_closed_loop_summary.csv'} and figures")
     return 0
 

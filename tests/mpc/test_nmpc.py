@@ -1,4 +1,6 @@
 """The NMPC: hard constraints, tracking against the PI with no mismatch, determinism, forced infeasibility."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -88,3 +90,34 @@ def test_seeded_closed_loop_is_deterministic_and_keeps_constraints(turbine, cmod
     m = metrics(a)
     assert m["constraint_violation_max"] < 2e-2
     assert m["motor_current_max_a"] <= cmodel.params["current_limit"] * 1.02
+
+
+def test_fatrop_solves_the_same_nlp_as_ipopt(cmodel):
+    """The stage-structured NLP, solved by two different interior-point codes from a cold start:
+    the same optimal plan."""
+    x, _ = cmodel.steady_state(15.0, power=750e3)
+    plans = {}
+    for solver in ("ipopt", "fatrop"):
+        st = NmpcController(cmodel, replace(SETTINGS, solver=solver, tol=1e-8)).step(x, 16.5)
+        assert st.success, st.status
+        plans[solver] = st
+    assert np.max(np.abs(plans["fatrop"].plan_u - plans["ipopt"].plan_u)) < 1e-3 * cmodel.params["voltage_limit"]
+    assert plans["fatrop"].cost == pytest.approx(plans["ipopt"].cost, rel=1e-5)
+
+
+def test_sqp_on_hpipm_converges_to_the_ipopt_optimum(cmodel):
+    """The real-time iteration's machinery (sqpmethod, exact Hessian, HPIPM on the stage
+    structure), iterated to convergence, reaches the optimum IPOPT finds: the stage layout handed
+    to HPIPM is right."""
+    x, _ = cmodel.steady_state(15.0, power=750e3)
+    ref = NmpcController(cmodel, replace(SETTINGS, tol=1e-8)).step(x, 16.5)
+    sqp = NmpcController(cmodel, replace(SETTINGS, solver="rti", sqp_iterations=40)).step(x, 16.5)
+    assert sqp.success
+    assert abs(sqp.u - ref.u) < 1e-3 * cmodel.params["voltage_limit"]
+    # the pitch plan: its rate-limited ramp (the first 8 stages) to 1e-3 deg, the rest within 1 deg;
+    # the later voltages are weakly determined (small move penalty), and the SQP, at HPIPM's speed
+    # tolerances, stops 0.1 % above the optimum cost on a nearby plan
+    i = cmodel.index("pitch")
+    assert np.max(np.abs(sqp.plan_x[:8, i] - ref.plan_x[:8, i])) < np.radians(1e-3)
+    assert np.max(np.abs(sqp.plan_x[:, i] - ref.plan_x[:, i])) < np.radians(1.0)
+    assert sqp.cost == pytest.approx(ref.cost, rel=3e-3)

@@ -30,7 +30,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="MPC wind over the horizon: the estimate held (default) or the true future wind")
     p.add_argument("--sample-time", type=float, default=0.05, help="sample time, s (default 0.05)")
     p.add_argument("--horizon", type=int, default=40, help="horizon, samples (default 40)")
-    p.add_argument("--solver", choices=("ipopt", "rti"), default="ipopt", help="full IPOPT solve (default) or one SQP step")
+    p.add_argument("--solver", choices=("ipopt", "fatrop", "rti"), default="ipopt",
+                   help="full IPOPT solve (default), full fatrop solve, or the real-time iteration (one SQP step, HPIPM)")
     p.add_argument("--plot", metavar="DIR", default=None, help="write time-series figures (PNG) to the folder DIR")
     add_turbine(p)
     add_json(p)

@@ -4,12 +4,17 @@ Formulation (one NLP built once, re-solved each sample with new parameters):
 
 - stages k = 0..N-1 of the sample time T_s; states X_0..X_N of the control model
   (:mod:`.model`), voltages U_0..U_{N-1} held over a stage, slacks S_k >= 0 of the soft
-  constraints; inside each stage three Radau IIA collocation points (order 5, L-stable: the
-  model's fastest mode, the generator side on its slip curve at -320 1/s, is 16 times faster
-  than a 50 ms stage; explicit multiple shooting needed ten RK4 steps per stage and was about
-  a hundred times slower per IPOPT iteration);
-- parameters: the state estimate x_0, the wind preview V_0..V_{N-1}, the power references,
-  the previous voltage and pitch rate (for the first move penalties);
+  constraints; inside each stage Radau IIA collocation points (degree 2: order 3, degree 3:
+  order 5; L-stable: the model's fastest mode, the generator side on its slip curve at
+  -320 1/s, is 16 times faster than a 50 ms stage; explicit multiple shooting needed ten RK4
+  steps per stage and was about a hundred times slower per IPOPT iteration);
+- stage-local layout, the one that fatrop and HPIPM exploit: the stage state is
+  x_k = (X_k, U_{k-1}) (the previous voltage rides along for the move penalty), the stage
+  "controls" are u_k = (collocation points, U_k, S_k), every cost term and constraint of stage k
+  depends on (x_k, u_k) only, and the gap constraint x_{k+1} = (last collocation point, U_k)
+  comes first in each stage's rows;
+- x_0 is fixed by its bounds to the state estimate and the previous voltage; parameters: the
+  wind preview V_0..V_{N-1} and the power references;
 - cost: sum over k of
   w_power ((P_{k+1} - P_ref,k) / P_rated)^2 + w_voltage_move ((U_k - U_{k-1}) / V_lim)^2
   + w_rate_move ((rate_{k+1} - rate_k) / rate_lim)^2 + w_tower (v_t,k+1 / 0.1 m/s)^2
@@ -17,14 +22,20 @@ Formulation (one NLP built once, re-solved each sample with new parameters):
   + w_slack (S_k + S_k^2); P_ref,k = min(P_rated, P at fine pitch at V_k), so that the power
   term holds rated power above rated wind and fine pitch below it;
 - hard constraints: |U| <= V_lim, |i| <= I_lim, beta_min <= beta <= beta_max, |rate| <= rate_lim
-  on X_1..X_N (X_0 is the estimate, left free of bounds);
+  on X_1..X_N and every collocation point (X_0 is the estimate);
 - soft constraints: P <= (1 + power_margin) P_rated + S P_rated, omega_r <= omega_max + S (0.01 rad/s).
 
-Warm start: the previous solution shifted by one stage (the last stage repeated) and its
-multipliers, with IPOPT's ``warm_start_init_point``; when that solve fails, one retry from the
-same guess with IPOPT's default (cold) barrier start, within the same step. ``solver="rti"`` is the real-time
-iteration: one SQP step of CasADi's ``sqpmethod`` (exact Hessian) with the ``qrqp`` (or OSQP)
-QP solver from the shifted solution; it succeeds whenever its step is finite.
+Solvers (``NmpcSettings.solver``):
+
+- ``ipopt``: warm start from the previous solution shifted by one stage (the last stage
+  repeated) and its multipliers, with IPOPT's ``warm_start_init_point``; when that solve fails,
+  one retry from the same guess with IPOPT's default (cold) barrier start, within the same step;
+- ``fatrop``: the same NLP by fatrop with the stage structure given; it takes the shifted
+  primal guess but no multipliers, so it needs more iterations than IPOPT here;
+- ``rti``: the real-time iteration, one SQP step of CasADi's ``sqpmethod`` (exact Hessian) from
+  the shifted solution, its QP solved by HPIPM on the stage structure (or qrqp / OSQP); it
+  succeeds whenever its step is finite. Its work per sample is fixed, which is what bounds the
+  worst-case solve time.
 
 A failed solve raises :class:`MpcSolveError` (an :class:`~wecs_ocp.errors.MpcError`) that names
 the violated constraints and carries the fallback: the previous plan shifted by one stage.
@@ -66,12 +77,19 @@ class NmpcSettings:
         Soft upper power limit (1 + margin) x rated.
     rotor_speed_max : float (rad/s)
         Soft limit of the rotor speed (default 2 % over synchronous at the rotor, set by the controller).
-    solver : {"ipopt", "rti"}
-    qp_solver : {"qrqp", "osqp"}
-        The QP solver of the real-time iteration (both ship with the CasADi wheel; OSQP needs a
-        convex QP and the exact Hessian of this NLP is not always one).
+    solver : {"ipopt", "fatrop", "rti"}
+        IPOPT to convergence; fatrop (the structure-exploiting interior point in the CasADi wheel)
+        to convergence; or the real-time iteration, one SQP step per sample.
+    qp_solver : {"hpipm", "qrqp", "osqp"}
+        The QP solver of the real-time iteration (all three ship with the CasADi wheel). HPIPM
+        exploits the stage structure (Riccati); qrqp is CasADi's sparse active-set solver, about
+        twice as slow here and with rare long solves; OSQP needs a convex QP and the exact Hessian
+        of this NLP is not always one.
+    sqp_iterations : int
+        SQP iterations per sample of ``solver="rti"``: 1 is the real-time iteration; more make
+        it a (truncated) SQP solve.
     max_iter : int
-        IPOPT iteration limit.
+        Iteration limit of IPOPT and fatrop.
     tol : float
         IPOPT tolerance (its acceptable tolerance is 1000 times larger, after 2 iterations).
     """
@@ -89,7 +107,8 @@ class NmpcSettings:
     power_margin: float = 0.1
     rotor_speed_max: float | None = None
     solver: str = "ipopt"
-    qp_solver: str = "qrqp"
+    qp_solver: str = "hpipm"
+    sqp_iterations: int = 1
     max_iter: int = 50
     tol: float = 1e-5
 
@@ -97,10 +116,10 @@ class NmpcSettings:
         if not (self.sample_time > 0 and self.horizon_steps >= 2 and 1 <= self.collocation_degree <= 5):
             raise ParameterError(f"NmpcSettings: need sample_time > 0, horizon_steps >= 2, collocation_degree in 1..5; "
                                  f"got {self.sample_time}, {self.horizon_steps}, {self.collocation_degree}")
-        if self.qp_solver not in ("osqp", "qrqp"):
-            raise ParameterError(f"NmpcSettings: qp_solver '{self.qp_solver}' is not known; expected 'osqp' or 'qrqp'")
-        if self.solver not in ("ipopt", "rti"):
-            raise ParameterError(f"NmpcSettings: solver '{self.solver}' is not known; expected 'ipopt' or 'rti'")
+        if self.qp_solver not in ("hpipm", "osqp", "qrqp"):
+            raise ParameterError(f"NmpcSettings: qp_solver '{self.qp_solver}' is not known; expected 'hpipm', 'osqp' or 'qrqp'")
+        if self.solver not in ("ipopt", "fatrop", "rti"):
+            raise ParameterError(f"NmpcSettings: solver '{self.solver}' is not known; expected 'ipopt', 'fatrop' or 'rti'")
 
     @property
     def horizon(self) -> float:
@@ -164,41 +183,41 @@ class NmpcController:
         N, nx, d, h = s.horizon_steps, m.nx, s.collocation_degree, s.sample_time
         _, C = radau_differentiation(d)   # C[r, j]: derivative of the r-th Lagrange polynomial at point j
         sc, off = ca.DM(STATE_SCALE), ca.DM(self._offset)
+        # the stage-local layout of the module docstring: w = (x_0, u_0, x_1, u_1, ..., x_N) with
+        # x_k = (X_k, U_{k-1}) and u_k = (collocation points, U_k, S_k)
         Xs = [ca.SX.sym(f"X{k}", nx) for k in range(N + 1)]
+        Up = [ca.SX.sym(f"Uprev{k}") for k in range(N + 1)]
         Xcs = [[ca.SX.sym(f"X{k}_{j}", nx) for j in range(d)] for k in range(N)]
         X = [off + sc * v for v in Xs]
         Xc = [[off + sc * v for v in row] for row in Xcs]
         U = [ca.SX.sym(f"U{k}") for k in range(N)]
         S = [ca.SX.sym(f"S{k}") for k in range(N)]
-        x0, wind, pref = ca.SX.sym("x0", nx), ca.SX.sym("wind", N), ca.SX.sym("pref", N)
-        u_prev, rate_prev = ca.SX.sym("u_prev"), ca.SX.sym("rate_prev")
+        wind, pref = ca.SX.sym("wind", N), ca.SX.sym("pref", N)
         P_r, V_lim, r_lim = p["rated_power"], p["voltage_limit"], p["pitch_rate_limit"]
         i_rate, i_pitch, i_vt, i_wr, i_wg = (m.index(n) for n in ("pitch_rate", "pitch", "v_t", "omega_r", "omega_g"))
-        g, lbg, ubg, names = [(X[0] - x0) / sc], [0.0] * nx, [0.0] * nx, [f"initial state {n}" for n in STATES]
+        g, names, lbg, ubg = [], [], [], []   # x_0 = (estimate, previous voltage) by its bounds, set per solve
         J = 0
         for k in range(N):
             pts = [X[k], *Xc[k]]
+            end = Xc[k][d - 1]   # Radau: the last collocation point is the end of the stage
+            g += [Xs[k + 1] - Xcs[k][d - 1], Up[k + 1] - U[k]]   # the gap first, identity in x_{k+1}
+            names += [f"continuity k={k} {n}" for n in STATES] + [f"continuity k={k} previous voltage"]
             for j in range(1, d + 1):
                 slope = sum(C[r, j] * pts[r] for r in range(d + 1))
                 g.append((h * m.ode(pts[j], U[k], wind[k]) - slope) / sc)
                 names += [f"collocation k={k} point {j} {n}" for n in STATES]
-            g.append(Xs[k + 1] - Xcs[k][d - 1])   # Radau: the last collocation point is the end of the stage
-            names += [f"continuity k={k} {n}" for n in STATES]
-            lbg += [0.0] * (nx * (d + 1))
-            ubg += [0.0] * (nx * (d + 1))
-            power = m.output(X[k + 1], U[k], wind[k])[0]
-            g += [power / P_r - S[k], X[k + 1][i_wr] - 0.01 * S[k]]
-            lbg += [-np.inf, -np.inf]
-            ubg += [1.0 + s.power_margin, float(s.rotor_speed_max)]
+            power = m.output(end, U[k], wind[k])[0]
+            g += [power / P_r - S[k], end[i_wr] - 0.01 * S[k]]
             names += [f"soft power k={k + 1}", f"soft rotor speed k={k + 1}"]
-            du = U[k] - (u_prev if k == 0 else U[k - 1])
-            dr = X[k + 1][i_rate] - (rate_prev if k == 0 else X[k][i_rate])
+            lbg += [0.0] * (nx + 1 + nx * d) + [-np.inf, -np.inf]
+            ubg += [0.0] * (nx + 1 + nx * d) + [1.0 + s.power_margin, float(s.rotor_speed_max)]
+            du, dr = U[k] - Up[k], end[i_rate] - X[k][i_rate]
             J += s.w_power * ((power - pref[k]) / P_r) ** 2 + s.w_voltage_move * (du / V_lim) ** 2
-            J += s.w_rate_move * (dr / r_lim) ** 2 + s.w_tower * (X[k + 1][i_vt] / 0.1) ** 2
-            J += s.w_torsion * ((X[k + 1][i_wr] - X[k + 1][i_wg]) / 0.01) ** 2
-            J += s.w_fine * (X[k + 1][i_pitch] - p["pitch_min"]) ** 2 + s.w_slack * (S[k] + S[k] ** 2)
-        w = ca.vertcat(*[v for k in range(N) for v in (Xs[k], *Xcs[k], U[k], S[k])], Xs[N])
-        P = ca.vertcat(x0, wind, pref, u_prev, rate_prev)
+            J += s.w_rate_move * (dr / r_lim) ** 2 + s.w_tower * (end[i_vt] / 0.1) ** 2
+            J += s.w_torsion * ((end[i_wr] - end[i_wg]) / 0.01) ** 2
+            J += s.w_fine * (end[i_pitch] - p["pitch_min"]) ** 2 + s.w_slack * (S[k] + S[k] ** 2)
+        w = ca.vertcat(*[v for k in range(N) for v in (Xs[k], Up[k], *Xcs[k], U[k], S[k])], Xs[N], Up[N])
+        P = ca.vertcat(wind, pref)
         lo_x, hi_x = -np.inf * np.ones(nx), np.inf * np.ones(nx)
         lo_x[m.index("current")], hi_x[m.index("current")] = -p["current_limit"], p["current_limit"]
         lo_x[i_rate], hi_x[i_rate] = -r_lim, r_lim
@@ -208,9 +227,9 @@ class NmpcController:
         lbx, ubx, wnames = [], [], []
         for k in range(N + 1):
             lo, hi = free if k == 0 else (lo_x, hi_x)
-            lbx += list(lo)
-            ubx += list(hi)
-            wnames += [f"{n} k={k}" for n in STATES]
+            lbx += [*lo, -V_lim]
+            ubx += [*hi, V_lim]
+            wnames += [f"{n} k={k}" for n in STATES] + [f"previous voltage k={k}"]
             if k < N:
                 lbx += list(lo_x) * d + [-V_lim, 0.0]
                 ubx += list(hi_x) * d + [V_lim, np.inf]
@@ -219,27 +238,42 @@ class NmpcController:
         self._lbx, self._ubx = np.array(lbx), np.array(ubx)
         self._lbg, self._ubg = np.array(lbg), np.array(ubg)
         self._gnames, self._wnames = names, wnames
-        self._stage = nx * (d + 1) + 2
-        self._gstage = nx * (d + 1) + 2
-        nlp = {"x": w, "p": P, "f": J, "g": ca.vertcat(*g)}
+        self._nxs = nx + 1                      # the stage state
+        self._stage = nx + 1 + 2 + nx * d       # variables per stage
+        self._gstage = nx + 1 + nx * d + 2      # constraints per stage
+        layout = {"N": N, "nx": [nx + 1] * (N + 1), "nu": [nx * d + 2] * N + [0], "ng": [nx * d + 2] * N + [0]}
+        self._solver, self._cold = self._make_solvers({"x": w, "p": P, "f": J, "g": ca.vertcat(*g)}, layout)
+        self._w_fn = ca.Function("unpack", [w], [ca.horzcat(*X), ca.vertcat(*U)])
+
+    def _make_solvers(self, nlp: dict, layout: dict) -> tuple[ca.Function, ca.Function | None]:
+        """The solver of the settings and its cold retry (None for the RTI). ``layout`` is the
+        stage structure (N, nx, nu, ng) that fatrop and HPIPM exploit."""
+        s = self.settings
+        cse = {"common_options": {"final_options": {"cse": True}}}   # common subexpressions: Hessian 3.1 -> 2.2 ms
         if s.solver == "ipopt":
             opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": s.max_iter,
                     "ipopt.tol": s.tol, "ipopt.acceptable_tol": 1e3 * s.tol, "ipopt.acceptable_iter": 2,
                     "ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-8,
                     "ipopt.warm_start_mult_bound_push": 1e-8, "ipopt.mu_init": 1e-3,
-                    "ipopt.nlp_scaling_method": "gradient-based", "error_on_fail": False}
-            self._solver = ca.nlpsol("nmpc", "ipopt", nlp, opts)
+                    # AMD ordering: MUMPS's symbolic analysis, redone at every call, is a third of a solve
+                    "ipopt.nlp_scaling_method": "gradient-based", "ipopt.mumps_pivot_order": 0,
+                    "error_on_fail": False, **cse}
             cold = {k: v for k, v in opts.items() if not k.startswith("ipopt.warm_start") and k != "ipopt.mu_init"}
-            self._cold = ca.nlpsol("nmpc_cold", "ipopt", nlp, cold)
-        else:
-            qp_opts = {"print_iter": False, "print_header": False, "error_on_fail": False} if s.qp_solver == "qrqp" \
-                else {"error_on_fail": False, "osqp": {"verbose": False, "eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 4000}}
-            opts = {"max_iter": 1, "qpsol": s.qp_solver, "qpsol_options": qp_opts,
-                    "print_header": False, "print_iteration": False, "print_status": False, "print_time": False,
-                    "error_on_fail": False}
-            self._solver = ca.nlpsol("nmpc_rti", "sqpmethod", nlp, opts)
-            self._cold = None
-        self._w_fn = ca.Function("unpack", [w], [ca.horzcat(*X), ca.vertcat(*U)])
+            return ca.nlpsol("nmpc", "ipopt", nlp, opts), ca.nlpsol("nmpc_cold", "ipopt", nlp, cold)
+        if s.solver == "fatrop":
+            # fatrop (in the CasADi wheel) takes the primal guess but no multipliers and no acceptable level
+            base = {"structure_detection": "manual", **layout, "equality": list(self._lbg == self._ubg),
+                    "print_time": False, "error_on_fail": False, **cse}
+            fo = {"print_level": 0, "max_iter": s.max_iter, "tol": s.tol}
+            return (ca.nlpsol("nmpc", "fatrop", nlp, {**base, "fatrop": {**fo, "mu_init": 1e-3, "bound_push": 1e-8}}),
+                    ca.nlpsol("nmpc_cold", "fatrop", nlp, {**base, "fatrop": fo}))
+        qp_opts = {"hpipm": {**layout, "error_on_fail": False, "hpipm": {"mode": "speed_abs"}},
+                   "qrqp": {"print_iter": False, "print_header": False, "error_on_fail": False},
+                   "osqp": {"error_on_fail": False,
+                            "osqp": {"verbose": False, "eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 4000}}}[s.qp_solver]
+        opts = {"max_iter": s.sqp_iterations, "qpsol": s.qp_solver, "qpsol_options": qp_opts, "print_header": False,
+                "print_iteration": False, "print_status": False, "print_time": False, "error_on_fail": False, **cse}
+        return ca.nlpsol("nmpc_rti", "sqpmethod", nlp, opts), None
 
     # ---- references ----------------------------------------------------------------------------
     def power_reference(self, wind: np.ndarray) -> np.ndarray:
@@ -257,23 +291,22 @@ class NmpcController:
         self._prev, self._last, self._u_prev = None, None, 0.0
 
     def _initial_guess(self, x_est: np.ndarray, u_hold: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        N, nx, st = self.settings.horizon_steps, self.model.nx, self._stage
+        N, nxs, st = self.settings.horizon_steps, self._nxs, self._stage
+        xs = (x_est - self._offset) / STATE_SCALE
         if self._prev is None:
-            xs = (x_est - self._offset) / STATE_SCALE
-            stage = np.concatenate([np.tile(xs, self.settings.collocation_degree + 1), [u_hold, 0.0]])
-            w0 = np.concatenate([stage for _ in range(N)] + [xs])
+            stage = np.concatenate([xs, [u_hold], np.tile(xs, self.settings.collocation_degree), [u_hold, 0.0]])
+            w0 = np.concatenate([stage for _ in range(N)] + [xs, [u_hold]])
             return w0, np.zeros(len(w0)), np.zeros(len(self._lbg))
         w, lam_x, lam_g = self._prev["x"], self._prev["lam_x"], self._prev["lam_g"]
         body = w[:N * st].reshape(N, st)
         shifted = np.vstack([body[1:], body[-1:]])
-        shifted[-1, :nx] = w[N * st:]
+        shifted[-1, :nxs] = w[N * st:]
         w0 = np.concatenate([shifted.ravel(), w[N * st:]])
-        w0[:nx] = (x_est - self._offset) / STATE_SCALE
+        w0[:nxs] = np.concatenate([xs, [u_hold]])
         lb = lam_x[:N * st].reshape(N, st)
         lam_x0 = np.concatenate([np.vstack([lb[1:], lb[-1:]]).ravel(), lam_x[N * st:]])
-        ng0 = nx
-        lg = lam_g[ng0:].reshape(N, self._gstage)
-        lam_g0 = np.concatenate([lam_g[:ng0], np.vstack([lg[1:], lg[-1:]]).ravel()])
+        lg = lam_g.reshape(N, self._gstage)
+        lam_g0 = np.vstack([lg[1:], lg[-1:]]).ravel()
         return w0, lam_x0, lam_g0
 
     def _fallback(self) -> MpcStep | None:
@@ -307,28 +340,26 @@ class NmpcController:
                                                                          and np.all(np.isfinite(wind))):
             raise ParameterError(f"NmpcController.step: expected a finite state ({self.model.nx},) and a preview of "
                                  f"one number or {N} numbers, got {x_est.shape} and {wind.shape}")
-        rate_prev = x_est[self.model.index("pitch_rate")]
-        par = np.concatenate([x_est, wind, self.power_reference(wind), [self._u_prev, rate_prev]])
+        par = np.concatenate([wind, self.power_reference(wind)])
+        lbx, ubx = self._lbx.copy(), self._ubx.copy()
+        lbx[:self._nxs] = ubx[:self._nxs] = np.concatenate([(x_est - self._offset) / STATE_SCALE, [self._u_prev]])
         w0, lam_x0, lam_g0 = self._initial_guess(x_est, self._u_prev)
         # a warm start can carry a NaN from a failed solve: never hand one to IPOPT
         for label, value in (("initial guess", w0), ("bound multipliers", lam_x0), ("constraint multipliers", lam_g0),
                              ("parameters", par)):
             check_finite(f"NmpcController.step: {label}", value, hint="reset the controller (a new NmpcController)")
         t0 = time.perf_counter()
-        sol = self._solver(x0=w0, p=par, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg,
+        sol = self._solver(x0=w0, p=par, lbx=lbx, ubx=ubx, lbg=self._lbg, ubg=self._ubg,
                            lam_x0=lam_x0, lam_g0=lam_g0)
-        stats = self._solver.stats()
-        status = str(stats.get("return_status", "unknown"))
-        iters = int(stats.get("iter_count", 0))
-        if s.solver == "ipopt" and status not in IPOPT_SUCCESS and self._cold is not None:
-            # one retry from the same guess without the warm start (IPOPT's default barrier start)
-            sol = self._cold(x0=w0, p=par, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg)
-            stats = self._cold.stats()
-            status = str(stats.get("return_status", "unknown"))
-            iters += int(stats.get("iter_count", 0))
+        status, iters, ok = self._outcome(self._solver)
+        if s.solver != "rti" and not ok and self._cold is not None:
+            # one retry from the same guess without the warm start (the solver's default barrier start)
+            sol = self._cold(x0=w0, p=par, lbx=lbx, ubx=ubx, lbg=self._lbg, ubg=self._ubg)
+            status, more, ok = self._outcome(self._cold)
+            iters += more
         elapsed = time.perf_counter() - t0
         w = np.array(sol["x"]).ravel()
-        success = status in IPOPT_SUCCESS if s.solver == "ipopt" else bool(np.all(np.isfinite(w)))
+        success = ok if s.solver != "rti" else bool(np.all(np.isfinite(w)))
         violations = self._violations(w, np.array(sol["g"]).ravel())
         if not success:
             self._prev = {"x": w0, "lam_x": lam_x0, "lam_g": lam_g0}   # the shifted plan: shifted again next time
@@ -347,6 +378,14 @@ class NmpcController:
         self._last = step
         self._u_prev = step.u
         return step
+
+    def _outcome(self, solver: ca.Function) -> tuple[str, int, bool]:
+        """(status, iterations, converged) of the last call of ``solver``."""
+        stats = solver.stats()
+        if self.settings.solver == "fatrop":   # an integer return flag; CasADi's unified status says what it means
+            return str(stats.get("unified_return_status", "unknown")), int(stats.get("iter_count", 0)), bool(stats["success"])
+        status = str(stats.get("return_status", "unknown"))
+        return status, int(stats.get("iter_count", 0)), status in IPOPT_SUCCESS
 
     def _violations(self, w: np.ndarray, g: np.ndarray, tol: float = 1e-6) -> list[str]:
         """Constraints violated at (w, g), largest first, as 'name by amount' (scaled units)."""
