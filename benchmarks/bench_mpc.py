@@ -21,7 +21,8 @@ the rated-power equilibrium. Five controllers in the same run:
 - ``RTI qrqp``: the same with CasADi's ``qrqp`` (no structure) as the QP solver, for comparison.
 
 Printed: median and maximum solve time per sample (wall clock of the solver call), their ratio to
-T_s (the targets: median <= 0.2, maximum < 1), the median iteration count, the realised closed-loop cost sum_k w_P ((P_k - P_rated) / P_rated)^2
+T_s (the targets: median <= 0.2, maximum < 1), the median iteration count, the realised
+closed-loop cost sum_k w_P ((P_k - P_rated) / P_rated)^2
 + w_du ((u_k - u_{k-1}) / V_lim)^2, and the power RMS error; and the speed ratio do-mpc / wecs-ocp.
 """
 from __future__ import annotations

@@ -2,7 +2,15 @@
 import numpy as np
 import pytest
 
-from wecs_ocp.mpc.baseline import GainScheduledPi, PiSettings, gain_schedule, pitch_power_gain, power_resonance
+from wecs_ocp.mpc.baseline import (
+    GainScheduledPi,
+    PiSettings,
+    gain_schedule,
+    pi_loop,
+    pitch_power_gain,
+    pitch_power_response,
+    power_resonance,
+)
 from wecs_ocp.mpc.closed_loop import damage_equivalent_load
 
 
@@ -56,6 +64,38 @@ def test_notch_removes_a_sine_at_its_frequency_and_passes_the_mean(cmodel):
         coef = np.linalg.lstsq(basis, y[half], rcond=None)[0]
         assert np.hypot(*coef[:2]) / 1e5 == pytest.approx(expected, abs=0.01)
         assert coef[2] == pytest.approx(750e3, rel=1e-3)
+
+
+def test_pi_loop_on_the_design_plant_has_the_analytic_margins(cmodel):
+    """On the plant the PI is designed for, G0 / (tau s + 1) (G0 the scheduled gain at 16 m/s),
+    the PI cancels the lag and the loop is 1 / (lambda s): crossover at the bandwidth, and a phase
+    margin of 90 deg (the backward-Euler integrator's phase lead w T / 2 cancels the hold's lag)."""
+    import control
+
+    s = PiSettings()
+    sched = gain_schedule(cmodel, s)
+    g0 = float(np.interp(16.0, sched.wind, sched.gain))
+    lp = pi_loop(control.tf([g0], [s.servo_time_constant, 1.0]), cmodel, 16.0, s)
+    assert lp.closed_loop_stable
+    assert lp.gain_crossover_hz == pytest.approx(s.bandwidth / (2 * np.pi), rel=0.02)
+    assert lp.phase_margin_deg == pytest.approx(90.0, abs=1.0)
+    assert lp.gain_margin > 10
+
+
+@pytest.mark.slow
+def test_shipped_pi_has_classical_margins_on_the_full_turbine(turbine, cmodel):
+    """The linearised dq plant at 16 m/s: without the notch the 1 rad/s PI is unstable (the 0.39 Hz
+    resonance); with the shipped notch, gain margin >= 2 and phase margin >= 45 deg."""
+    from dataclasses import replace
+
+    from wecs_ocp.model.turbine import build_model
+
+    model = build_model(turbine, "dq", pitch_input="angle")
+    G = pitch_power_response(model, 16.0)
+    s = PiSettings()
+    assert not pi_loop(G, cmodel, 16.0, s).closed_loop_stable
+    lp = pi_loop(G, cmodel, 16.0, replace(s, notch_frequency=power_resonance(model, 16.0)))
+    assert lp.closed_loop_stable and lp.gain_margin >= 2.0 and lp.phase_margin_deg >= 45.0
 
 
 def test_notch_settings_are_checked():

@@ -19,9 +19,13 @@ blades are soft edgewise (the paper's E), and their collective edge mode, couple
 drivetrain and the generator's slip stiffness, makes a 0.39 Hz resonance at 16 m/s with 21 times
 the steady gain (:func:`power_resonance` on the dq preset): without the notch, a PI at 2 rad/s
 has a negative phase margin there and limit-cycles (measured: +-1 MW power swings), and even at
-0.5 rad/s its loop gain at the resonance exceeds 1. With the notch (zeta_n = 0.25, ROSCO's
-default denominator damping) the default 1 rad/s loop has a 57 deg phase margin and a gain margin
-of 2.1 on the linearised dq plant at 16 m/s. The rigid control model does not have this mode,
+0.5 rad/s its loop gain at the resonance exceeds 1. The notch's denominator damping is chosen
+for classical margins (gain margin >= 2, phase margin >= 45 deg) at 14, 16 and 20 m/s on the
+loop as it runs (ZOH-discretised linear dq plant, discrete PI, Tustin notch;
+``python studies/pi_loop_margins.py --wind V``): at 1 rad/s, ROSCO's default zeta_n = 0.25 gives
+a gain margin of only 1.04-1.12 (the phase crosses -180 deg just below the notch) and zeta_n =
+0.5 gives 1.7-2.0; the default zeta_n = 0.7 gives 2.08/2.30/2.53 and 46.6/49.4/51.7 deg at
+14/16/20 m/s. The rigid control model does not have this mode,
 so the notch frequency comes from the plant's own linearisation.
 
 Anti-windup: the integrator is clamped so that the reference stays within the pitch range
@@ -33,6 +37,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import casadi as ca
+import control
 import numpy as np
 import scipy.linalg
 
@@ -52,7 +57,7 @@ class PiSettings:
     winds: tuple[float, ...] = (13.0, 14.0, 16.0, 18.0, 20.0, 22.0, 24.0)
     sample_time: float = 0.05
     notch_frequency: float | None = None
-    notch_damping: float = 0.25
+    notch_damping: float = 0.7
 
     def __post_init__(self) -> None:
         if not (self.bandwidth > 0 and self.servo_time_constant > 0 and self.sample_time > 0 and len(self.winds) >= 2):
@@ -112,6 +117,57 @@ def power_resonance(model: TurbineModel, wind: float, *, band: tuple[float, floa
     return float(w[int(np.argmax(gain))])
 
 
+def pitch_power_response(model: TurbineModel, wind: float) -> control.StateSpace:
+    """Collective pitch command -> electrical power (W) of the full turbine ``model`` linearised
+    (exact Jacobians) at its scheduled operating point at ``wind`` (m/s), as a continuous-time
+    python-control state space. With ``pitch_input="angle"`` the servos' position loops are in it."""
+    from ..linear.linearize import linearize
+    from ..linear.trim import operating_point
+
+    sys = linearize(operating_point(model, wind))
+    cols = [sys.input_labels.index(n) for n in model.pitch_inputs()]
+    row = sys.output_labels.index(model.signals["electrical_power"].replace(".", ":"))
+    A, B, C, D = (np.asarray(m) for m in (sys.A, sys.B, sys.C, sys.D))
+    return control.ss(A, B[:, cols].sum(axis=1, keepdims=True), C[row:row + 1],
+                      D[row:row + 1, cols].sum(axis=1, keepdims=True))
+
+
+@dataclass(frozen=True)
+class PiLoop:
+    """The PI's loop L = -C N G (discrete, as it runs) at one wind: python-control's margins
+    (gain margin (-) at the phase crossover, phase margin (deg) at the gain crossover, both in Hz),
+    closed-loop stability (no pole outside the unit circle; the azimuths' integrators at z = 1
+    are neither), the scheduled gains there (rad/W, rad/(W s)), and ``loop`` itself."""
+
+    gain_margin: float
+    phase_margin_deg: float
+    phase_crossover_hz: float
+    gain_crossover_hz: float
+    closed_loop_stable: bool
+    k_p: float
+    k_i: float
+    loop: control.StateSpace
+
+
+def pi_loop(plant: control.StateSpace, model: ControlModel, wind: float, settings: PiSettings) -> PiLoop:
+    """Close the continuous plant ``plant`` (:func:`pitch_power_response`) with the PI as
+    :class:`GainScheduledPi` runs it: zero-order hold at its sample time, the discrete PI
+    k_p + k_i T_s z / (z - 1) at the gains scheduled at ``wind``, behind its Tustin notch (if any)."""
+    T = settings.sample_time
+    sched = gain_schedule(model, settings)
+    k_p, k_i = (float(np.interp(wind, sched.wind, k)) for k in (sched.k_p, sched.k_i))
+    z = control.tf([1, 0], [1], T)
+    pi = control.ss(k_p + k_i * T * z / (z - 1))
+    notch = control.ss(control.tf(*notch_coefficients(settings), T)) if settings.notch_frequency is not None \
+        else control.ss([], [], [], 1.0, T)
+    loop = control.series(-pi, notch, control.c2d(plant, T, "zoh"))   # state space throughout: 164 states
+    w = np.geomspace(1e-2, 0.999 * np.pi / T, 4000)
+    response = control.frd(loop(np.exp(1j * w * T)).ravel(), w, T)
+    gm, pm, _, wpc, wgc, _ = control.stability_margins(response)
+    stable = float(np.max(np.abs(control.poles(control.feedback(loop))))) < 1 + 1e-9
+    return PiLoop(float(gm), float(pm), float(wpc) / (2 * np.pi), float(wgc) / (2 * np.pi), stable, k_p, k_i, loop)
+
+
 def gain_schedule(model: ControlModel, settings: PiSettings | None = None) -> GainSchedule:
     """The PI gains at each scheduling wind (see the module docstring)."""
     s = settings or PiSettings()
@@ -143,7 +199,7 @@ class GainScheduledPi:
         self.rated, self.lo, self.hi = p["rated_power"], p["pitch_min"], p["pitch_max"]
         self.integral = float(pitch0)
         self.reference = float(pitch0)
-        self._notch = _notch_coefficients(self.settings) if self.settings.notch_frequency is not None else None
+        self._notch = notch_coefficients(self.settings) if self.settings.notch_frequency is not None else None
         self._notch_state = None
 
     def gains(self, pitch: float) -> tuple[float, float]:
@@ -176,7 +232,7 @@ class GainScheduledPi:
         return float(y)
 
 
-def _notch_coefficients(s: PiSettings) -> tuple[np.ndarray, np.ndarray]:
+def notch_coefficients(s: PiSettings) -> tuple[np.ndarray, np.ndarray]:
     """Tustin (pre-warped at w_n) biquad of (s^2 + w_n^2) / (s^2 + 2 zeta w_n s + w_n^2): (b, a), a[0] = 1."""
     wn, z, T = float(s.notch_frequency), s.notch_damping, s.sample_time
     k = wn / np.tan(wn * T / 2)             # s = k (1 - 1/q) / (1 + 1/q), exact at w_n
