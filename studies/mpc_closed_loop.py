@@ -7,14 +7,17 @@ estimate (``mpc``), the real-time iteration (one SQP step on HPIPM per sample, `
 same estimate, the MPC with the EKF and a perfect preview of the rotor-effective wind
 (``mpc-preview``, lidar-like) and the PI (``pi``, with its notch), and writes
 studies/out/mpc_closed_loop.csv (one row per run and controller), mpc_closed_loop_summary.csv
-(means over the seeds, with the MPC's change against the PI), time-series figures of the first
-seed at each wind, and the load bar charts. ``--fast`` runs 16 m/s, one seed, 2 s, against the
+(means over the seeds, with the MPCs' change against the PI) and its bar chart
+mpc_closed_loop_summary.png, and time-series figures and load bar charts of the first seed at
+each wind. ``--fast`` runs 16 m/s, one seed, 2 s, against the
 control model as the plant (smoke test).
 
     python studies/mpc_closed_loop.py [--fast] [--t-end S] [--seeds N] [--winds V ...] [--out DIR]
+    python studies/mpc_closed_loop.py --merge DIR [DIR ...] [--out DIR]
 
 ``--winds`` runs a subset (e.g. one wind per process on a multi-core machine, each with its own
-``--out``).
+``--out``); ``--merge`` then joins their tables. The tables are rewritten after every wind and
+seed, so a stopped study keeps what it ran.
 
 The full study takes about 15 minutes per wind and seed here (each 50 ms sample of the dq plant
 about 80 ms of integration per controller, the IPOPT solve about 30 ms, the RTI 10 ms).
@@ -46,6 +49,57 @@ def _mean(values: list[float]) -> float:
     return float(np.mean(v[np.isfinite(v)])) if np.any(np.isfinite(v)) else float("nan")
 
 
+def _number(text: str) -> float | str:
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def write_tables(rows: list[dict], out: Path) -> None:
+    """mpc_closed_loop.csv (every run), mpc_closed_loop_summary.csv (means over the seeds, the MPCs'
+    change against the PI) and mpc_closed_loop_summary.png (bars of the means, the seeds as dots)."""
+    out.mkdir(parents=True, exist_ok=True)
+    fields = list(dict.fromkeys(k for r in rows for k in r))
+    with open(out / "mpc_closed_loop.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=fields, restval="")
+        w.writeheader()
+        w.writerows(rows)
+    winds = sorted({r["mean_wind_m_s"] for r in rows})
+    controllers = list(dict.fromkeys(r["controller"] for r in rows))
+    mpcs = [c for c in controllers if c != "pi"]
+
+    def runs_of(mean: float, c: str, k: str) -> list[float]:
+        return [r[k] for r in rows if r["mean_wind_m_s"] == mean and r["controller"] == c]
+    with open(out / "mpc_closed_loop_summary.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["mean_wind_m_s", "metric", "seeds", *[c.replace("-", "_") for c in controllers],
+                    *[f"{c.replace('-', '_')}_vs_pi_percent" for c in mpcs]])
+        for mean in winds:
+            for k in KEYS:
+                vals = {c: _mean(runs_of(mean, c, k)) for c in controllers}
+                change = {c: 100 * (vals[c] / vals["pi"] - 1) if vals.get("pi") else float("nan") for c in mpcs}
+                w.writerow([mean, k, len(runs_of(mean, controllers[0], k)), *[f"{vals[c]:.6g}" for c in controllers],
+                            *[f"{change[c]:.1f}" for c in mpcs]])
+    from matplotlib.figure import Figure
+    shown = [("power_rms_error_w", 1e-3, "power RMS error (kW)"), ("pitch_travel_deg", 1.0, "pitch travel (deg)"),
+             ("tower_base_del_nm", 1e-6, "tower-base DEL (MN m)"), ("blade_root_del_nm", 1e-3, "blade-root DEL (kN m)")]
+    fig = Figure(figsize=(12, 3.6))
+    axes = fig.subplots(1, len(shown))
+    width = 0.8 / len(controllers)
+    for ax, (k, scale, label) in zip(axes, shown, strict=True):
+        for i, c in enumerate(controllers):
+            x = np.arange(len(winds)) + (i - (len(controllers) - 1) / 2) * width
+            ax.bar(x, [_mean(runs_of(m, c, k)) * scale for m in winds], width, color=f"C{i}", label=c)
+            for xi, m in zip(x, winds, strict=True):
+                ax.plot([xi] * len(runs_of(m, c, k)), np.array(runs_of(m, c, k), dtype=float) * scale, "k.", ms=3)
+        ax.set_xticks(np.arange(len(winds)), [f"{m:g} m/s" for m in winds])
+        ax.set_title(label, fontsize=10)
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "mpc_closed_loop_summary.png", dpi=110)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fast", action="store_true", help="one short run against the control model (smoke test)")
@@ -53,7 +107,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, default=3, help="turbulence seeds per wind speed, 1..N (default 3)")
     ap.add_argument("--winds", type=float, nargs="+", default=[14.0, 16.0, 20.0], help="mean winds, m/s (default 14 16 20)")
     ap.add_argument("--out", type=Path, default=OUT)
+    ap.add_argument("--merge", type=Path, nargs="+", metavar="DIR",
+                    help="run nothing: merge the tables of earlier runs (e.g. one wind per process) into --out")
     args = ap.parse_args(argv)
+    if args.merge:
+        rows = []
+        for folder in args.merge:
+            table = folder / "mpc_closed_loop.csv"
+            if not table.is_file():
+                ap.error(f"--merge: {table} does not exist (expected the folder of an earlier run)")
+            with open(table, newline="") as fh:
+                rows += [{k: _number(v) for k, v in r.items()} for r in csv.DictReader(fh)]
+        write_tables(rows, args.out)
+        print(f"written: {args.out / 'mpc_closed_loop.csv'}, {args.out / 'mpc_closed_loop_summary.csv'}, "
+              f"{args.out / 'mpc_closed_loop_summary.png'} ({len(rows)} runs)")
+        return 0
     if args.seeds < 1 or not args.t_end > 0 or min(args.winds) <= 0:
         ap.error("--seeds must be >= 1, --t-end and --winds positive")
     turbine = load_turbine()
@@ -88,21 +156,7 @@ def main(argv: list[str] | None = None) -> int:
                       flush=True)
             if seed == seeds[0]:
                 plot_time_series(results, args.out, stem=f"mpc_closed_loop_{mean:g}ms")
-    fields = list(dict.fromkeys(k for r in rows for k in r))
-    with open(args.out / "mpc_closed_loop.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=fields, restval="")
-        w.writeheader()
-        w.writerows(rows)
-    with open(args.out / "mpc_closed_loop_summary.csv", "w", newline="") as fh:
-        w = csv.writer(fh)
-        mpcs = [c for c in runs if c != "pi"]
-        w.writerow(["mean_wind_m_s", "metric", *[c.replace("-", "_") for c in runs],
-                    *[f"{c.replace('-', '_')}_vs_pi_percent" for c in mpcs]])
-        for mean in winds:
-            for k in KEYS:
-                vals = {c: _mean([r[k] for r in rows if r["mean_wind_m_s"] == mean and r["controller"] == c]) for c in runs}
-                change = {c: 100 * (vals[c] / vals["pi"] - 1) if vals["pi"] else float("nan") for c in mpcs}
-                w.writerow([mean, k, *[f"{vals[c]:.6g}" for c in runs], *[f"{change[c]:.1f}" for c in mpcs]])
+            write_tables(rows, args.out)   # after every wind and seed: a stopped study keeps what it ran
     print(f"written: {args.out / 'mpc_closed_loop.csv'}, {args.out / 'mpc_closed_loop_summary.csv'} and figures")
     return 0
 

@@ -40,7 +40,7 @@ def plot_time_series(results: dict[str, ClosedLoopResult], folder: Path, stem: s
     ax = fig.subplots(1, 3)
     for a, k in zip(ax, keys, strict=True):
         vals = [metrics(r)[k] for r in results.values()]
-        a.bar(list(results), vals, color=["C0", "C1"][:len(vals)])
+        a.bar(list(results), vals, color=[f"C{i}" for i in range(len(vals))])   # the time series' colours
         a.set_title(k.replace("_del_nm", " DEL (N m)").replace("_", " "))
     fig.tight_layout()
     p2 = folder / f"{stem}_loads.png"
