@@ -142,23 +142,46 @@ def do_mpc_controller(model, settings: NmpcSettings):  # noqa: ANN001, ANN201
     return step
 
 
+def measure(t_end: float) -> tuple[dict[str, tuple], object, NmpcSettings]:
+    """Every controller's closed loop over ``t_end`` s: (name -> (solve times, iterations, power,
+    moves, failures), the control model, the settings)."""
+    turbine = load_turbine()
+    model = control_model(turbine)
+    wind = turbulence(16.0, t_end + 1.0, seed=1, hub_height=turbine.turbine.hub_height, ti=0.14, dt=TS)
+    n = int(round(t_end / TS))
+    plant = ModelPlant(model, TS)
+    settings = NmpcSettings(sample_time=TS, horizon_steps=N, collocation_degree=2)
+    rows = {"wecs-ocp IPOPT": closed_loop(ours(model, "ipopt")[1], plant, model, wind, n),
+            "do-mpc IPOPT": closed_loop(do_mpc_controller(model, settings), plant, model, wind, n),
+            "wecs-ocp fatrop": closed_loop(ours(model, "fatrop")[1], plant, model, wind, n),
+            "wecs-ocp RTI": closed_loop(ours(model, "rti", "hpipm")[1], plant, model, wind, n),
+            "RTI qrqp": closed_loop(ours(model, "rti", "qrqp")[1], plant, model, wind, n)}
+    return rows, model, settings
+
+
+def run(quick: bool) -> list[dict]:
+    """The figures of ``python -m benchmarks``: the speed-up over do-mpc, and the real-time ratios."""
+    from benchmarks.report import figure
+
+    rows, _, _ = measure(3.0 if quick else 6.0)
+    med = {k: float(np.median(v[0])) for k, v in rows.items()}
+    worst = {k: float(np.max(v[0])) for k, v in rows.items()}
+    return [figure("NMPC median solve, IPOPT (same model, horizon, cost, IPOPT options)", med["wecs-ocp IPOPT"], "s",
+                   "do-mpc 5.1", med["do-mpc IPOPT"], target=2.0),
+            figure("NMPC median solve, real-time iteration (HPIPM)", med["wecs-ocp RTI"], "s",
+                   "20 % of the sample time", 0.2 * TS, target=1.0),
+            figure("NMPC largest solve, real-time iteration (HPIPM)", worst["wecs-ocp RTI"], "s",
+                   "the sample time", TS, target=1.0),
+            figure("NMPC median solve, IPOPT to convergence", med["wecs-ocp IPOPT"], "s",
+                   "20 % of the sample time", 0.2 * TS, target=1.0)]
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--t-end", type=float, default=6.0, help="closed-loop duration, s (default 6)")
     args = ap.parse_args(argv)
-    turbine = load_turbine()
-    model = control_model(turbine)
-    wind = turbulence(16.0, args.t_end + 1.0, seed=1, hub_height=turbine.turbine.hub_height, ti=0.14, dt=TS)
+    rows, model, settings = measure(args.t_end)
     n = int(round(args.t_end / TS))
-    plant = ModelPlant(model, TS)
-    settings = NmpcSettings(sample_time=TS, horizon_steps=N, collocation_degree=2)
-    rows = {}
-    _, s_ipopt = ours(model, "ipopt")
-    rows["wecs-ocp IPOPT"] = closed_loop(s_ipopt, plant, model, wind, n)
-    rows["do-mpc IPOPT"] = closed_loop(do_mpc_controller(model, settings), plant, model, wind, n)
-    rows["wecs-ocp fatrop"] = closed_loop(ours(model, "fatrop")[1], plant, model, wind, n)
-    rows["wecs-ocp RTI"] = closed_loop(ours(model, "rti", "hpipm")[1], plant, model, wind, n)
-    rows["RTI qrqp"] = closed_loop(ours(model, "rti", "qrqp")[1], plant, model, wind, n)
     P_r, V = model.params["rated_power"], model.params["voltage_limit"]
     print(f"{n} samples of {TS * 1e3:g} ms, horizon {N} ({N * TS:g} s), 16 m/s TI 0.14 seed 1, control-model plant")
     print(f"{'controller':16s} {'median ms':>10s} {'max ms':>9s} {'median/Ts':>10s} {'max/Ts':>8s} {'iters':>6s} "
