@@ -105,8 +105,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--fast", action="store_true", help="one short run against the control model (smoke test)")
     ap.add_argument("--t-end", type=float, default=120.0, help="duration of each run, s (default 120)")
     ap.add_argument("--seeds", type=int, default=3, help="turbulence seeds per wind speed, 1..N (default 3)")
+    ap.add_argument("--seed-list", type=int, nargs="+", metavar="S", help="run these seeds instead of 1..--seeds")
     ap.add_argument("--winds", type=float, nargs="+", default=[14.0, 16.0, 20.0], help="mean winds, m/s (default 14 16 20)")
     ap.add_argument("--out", type=Path, default=OUT)
+    ap.add_argument("--controllers", nargs="+", choices=("mpc", "mpc-rti", "mpc-preview", "pi"),
+                    default=["mpc", "mpc-rti", "mpc-preview", "pi"], help="which of the four to run (default all)")
     ap.add_argument("--merge", type=Path, nargs="+", metavar="DIR",
                     help="run nothing: merge the tables of earlier runs (e.g. one wind per process) into --out")
     args = ap.parse_args(argv)
@@ -125,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.seeds < 1 or not args.t_end > 0 or min(args.winds) <= 0:
         ap.error("--seeds must be >= 1, --t-end and --winds positive")
     turbine = load_turbine()
-    winds, seeds = ([16.0], [1]) if args.fast else (list(args.winds), list(range(1, args.seeds + 1)))
+    winds, seeds = ([16.0], [1]) if args.fast else (list(args.winds), args.seed_list or list(range(1, args.seeds + 1)))
     t_end = 2.0 if args.fast else args.t_end
     plant = "model" if args.fast else "dq"
     nmpc_settings = NmpcSettings(horizon_steps=20 if args.fast else 40, collocation_degree=2)
@@ -133,8 +136,10 @@ def main(argv: list[str] | None = None) -> int:
     # ahead), the real-time iteration with persistence, and the PI
     runs = {"mpc": ("mpc", "persistence", "ipopt"), "mpc-rti": ("mpc", "persistence", "rti"),
             "mpc-preview": ("mpc", "perfect", "ipopt"), "pi": ("pi", "persistence", "ipopt")}
+    runs = {c: runs[c] for c in args.controllers}
     model = control_model(turbine)
-    controllers = {solver: NmpcController(model, replace(nmpc_settings, solver=solver)) for solver in ("ipopt", "rti")}
+    controllers = {solver: NmpcController(model, replace(nmpc_settings, solver=solver))
+                   for solver in {r[2] for r in runs.values() if r[0] == "mpc"}}
     args.out.mkdir(parents=True, exist_ok=True)
     rows = []
     for mean in winds:
