@@ -19,8 +19,10 @@ control model as the plant (smoke test).
 ``--out``); ``--merge`` then joins their tables. The tables are rewritten after every wind and
 seed, so a stopped study keeps what it ran.
 
-The full study takes about 15 minutes per wind and seed here (each 50 ms sample of the dq plant
-about 80 ms of integration per controller, the IPOPT solve about 30 ms, the RTI 10 ms).
+Cost here: about 17 CPU-minutes per wind and seed for the four controllers, about 8 for
+``--controllers mpc pi`` (each 50 ms sample of the dq plant about 80 ms of integration per
+controller, the IPOPT solve about 30 ms, the RTI 10 ms); three processes on two cores took 15 min
+per wind and seed for mpc and pi.
 """
 from __future__ import annotations
 
