@@ -4,7 +4,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from wecs_ocp.errors import MpcError
+from wecs_ocp.errors import MpcError, ParameterError
 from wecs_ocp.mpc.closed_loop import ClosedLoopSettings, metrics, run_closed_loop
 from wecs_ocp.mpc.nmpc import MpcSolveError, NmpcController, NmpcSettings
 from wecs_ocp.wind import step, turbulence
@@ -121,3 +121,10 @@ def test_sqp_on_hpipm_converges_to_the_ipopt_optimum(cmodel):
     assert np.max(np.abs(sqp.plan_x[:8, i] - ref.plan_x[:8, i])) < np.radians(1e-3)
     assert np.max(np.abs(sqp.plan_x[:, i] - ref.plan_x[:, i])) < np.radians(1.0)
     assert sqp.cost == pytest.approx(ref.cost, rel=3e-3)
+
+
+def test_settings_reject_unknown_solvers_and_zero_iterations():
+    with pytest.raises(ParameterError, match="solver 'snopt'"):
+        NmpcSettings(solver="snopt")
+    with pytest.raises(ParameterError, match="sqp_iterations"):
+        NmpcSettings(solver="rti", sqp_iterations=0)

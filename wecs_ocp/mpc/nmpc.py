@@ -118,6 +118,9 @@ class NmpcSettings:
                                  f"got {self.sample_time}, {self.horizon_steps}, {self.collocation_degree}")
         if self.qp_solver not in ("hpipm", "osqp", "qrqp"):
             raise ParameterError(f"NmpcSettings: qp_solver '{self.qp_solver}' is not known; expected 'hpipm', 'osqp' or 'qrqp'")
+        if self.sqp_iterations < 1 or self.max_iter < 1:
+            raise ParameterError(f"NmpcSettings: sqp_iterations and max_iter must be >= 1; "
+                                 f"got {self.sqp_iterations}, {self.max_iter}")
         if self.solver not in ("ipopt", "fatrop", "rti"):
             raise ParameterError(f"NmpcSettings: solver '{self.solver}' is not known; expected 'ipopt', 'fatrop' or 'rti'")
 
