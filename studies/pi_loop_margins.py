@@ -5,7 +5,7 @@ included) at its scheduled operating point at ``--wind`` with exact Jacobians
 (:func:`~wecs_ocp.mpc.baseline.pitch_power_response`), and closes the collective pitch -> electrical
 power channel with the PI as it runs (:func:`~wecs_ocp.mpc.baseline.pi_loop`: zero-order hold,
 discrete PI at the gains scheduled at that wind, Tustin notch at
-:func:`~wecs_ocp.mpc.baseline.power_resonance`). Prints python-control's gain and phase margins of
+:func:`~wecs_ocp.mpc.baseline.power_resonance`'s frequency). Prints python-control's gain and phase margins of
 each case and the plant's resonance: its frequency and its gain over the steady gain.
 
     python studies/pi_loop_margins.py [--wind 16] [--json] [--plot FILE] [--out DIR] [--fast]
@@ -29,7 +29,7 @@ import numpy as np
 
 from wecs_ocp import load_turbine
 from wecs_ocp.model.turbine import build_model
-from wecs_ocp.mpc.baseline import PiSettings, pi_loop, pitch_power_response, power_resonance
+from wecs_ocp.mpc.baseline import PiSettings, peak_frequency, pi_loop, pitch_power_response
 from wecs_ocp.mpc.model import control_model
 
 
@@ -70,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
     turbine = load_turbine()
     plant = build_model(turbine, "control" if args.fast else "dq", pitch_input="angle")
     G = pitch_power_response(plant, args.wind)
-    w_res = power_resonance(plant, args.wind)
+    w_res = peak_frequency(G)   # power_resonance's frequency, without linearising twice
     steady = float(np.real(G(0)).item())
     cmodel = control_model(turbine)
     base = PiSettings()

@@ -6,6 +6,7 @@ from wecs_ocp.mpc.baseline import (
     GainScheduledPi,
     PiSettings,
     gain_schedule,
+    peak_frequency,
     pi_loop,
     pitch_power_gain,
     pitch_power_response,
@@ -96,6 +97,15 @@ def test_shipped_pi_has_classical_margins_on_the_full_turbine(turbine, cmodel):
     assert not pi_loop(G, cmodel, 16.0, s).closed_loop_stable
     lp = pi_loop(G, cmodel, 16.0, replace(s, notch_frequency=power_resonance(model, 16.0)))
     assert lp.closed_loop_stable and lp.gain_margin >= 2.0 and lp.phase_margin_deg >= 45.0
+
+
+def test_peak_frequency_of_a_second_order_system_is_analytic():
+    """|G| of w_n^2 / (s^2 + 2 zeta w_n s + w_n^2) peaks at w_n sqrt(1 - 2 zeta^2)."""
+    import control
+
+    wn, zeta = 2.44, 0.05
+    w = peak_frequency(control.ss(control.tf([wn**2], [1.0, 2 * zeta * wn, wn**2])))
+    assert w == pytest.approx(wn * np.sqrt(1 - 2 * zeta**2), rel=0.01)   # the 600-point grid's spacing
 
 
 def test_notch_settings_are_checked():

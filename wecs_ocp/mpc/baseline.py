@@ -98,25 +98,6 @@ def pitch_power_gain(model: ControlModel, wind: float) -> tuple[float, float]:
     return float(x_eq[i_beta]), float((D - C @ np.linalg.solve(A, B)).item())
 
 
-def power_resonance(model: TurbineModel, wind: float, *, band: tuple[float, float] = (0.5, 30.0)) -> float:
-    """Frequency (rad/s) of the largest gain of the collective pitch-to-electrical-power response of
-    the full turbine ``model`` (exact linearisation at its operating point at ``wind``, m/s) within
-    ``band`` (rad/s): where the PI's notch goes."""
-    from ..linear.linearize import linearize
-    from ..linear.trim import operating_point
-
-    op = operating_point(model, wind)
-    sys = linearize(op)
-    pitch_inputs = [sys.input_labels.index(n) for n in model.pitch_inputs()]
-    row = sys.output_labels.index(model.signals["electrical_power"].replace(".", ":"))
-    A, B, C, D = (np.asarray(m) for m in (sys.A, sys.B, sys.C, sys.D))
-    b, d = B[:, pitch_inputs].sum(axis=1), D[row, pitch_inputs].sum()
-    w = np.geomspace(band[0], band[1], 600)
-    lu = [scipy.linalg.lu_factor(1j * x * np.eye(A.shape[0]) - A) for x in w]
-    gain = np.array([abs(C[row] @ scipy.linalg.lu_solve(f, b) + d) for f in lu])
-    return float(w[int(np.argmax(gain))])
-
-
 def pitch_power_response(model: TurbineModel, wind: float) -> control.StateSpace:
     """Collective pitch command -> electrical power (W) of the full turbine ``model`` linearised
     (exact Jacobians) at its scheduled operating point at ``wind`` (m/s), as a continuous-time
@@ -130,6 +111,22 @@ def pitch_power_response(model: TurbineModel, wind: float) -> control.StateSpace
     A, B, C, D = (np.asarray(m) for m in (sys.A, sys.B, sys.C, sys.D))
     return control.ss(A, B[:, cols].sum(axis=1, keepdims=True), C[row:row + 1],
                       D[row:row + 1, cols].sum(axis=1, keepdims=True))
+
+
+def power_resonance(model: TurbineModel, wind: float, *, band: tuple[float, float] = (0.5, 30.0)) -> float:
+    """Frequency (rad/s) of the largest gain of the collective pitch-to-electrical-power response of
+    the full turbine ``model`` (exact linearisation at its operating point at ``wind``, m/s) within
+    ``band`` (rad/s): where the PI's notch goes."""
+    return peak_frequency(pitch_power_response(model, wind), band=band)
+
+
+def peak_frequency(plant: control.StateSpace, *, band: tuple[float, float] = (0.5, 30.0)) -> float:
+    """Frequency (rad/s) of the largest gain of the SISO continuous ``plant`` within ``band`` (rad/s)."""
+    A, b, c, d = (np.asarray(m) for m in (plant.A, plant.B[:, 0], plant.C[0], plant.D[0, 0]))
+    w = np.geomspace(band[0], band[1], 600)
+    lu = [scipy.linalg.lu_factor(1j * x * np.eye(A.shape[0]) - A) for x in w]
+    gain = np.array([abs(c @ scipy.linalg.lu_solve(f, b) + d) for f in lu])
+    return float(w[int(np.argmax(gain))])
 
 
 @dataclass(frozen=True)
