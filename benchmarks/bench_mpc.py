@@ -44,7 +44,7 @@ TS, N = 0.05, 40
 
 def closed_loop(step, plant, model, wind, n):  # noqa: ANN001, ANN201
     x0, _ = model.steady_state(float(wind(0.0)), power=model.params["rated_power"])
-    x, u_prev = plant.initial_state(float(wind(0.0)), float(x0[7]))
+    x, u_prev = plant.initial_state(float(wind(0.0)), float(x0[model.index("pitch")]))
     times, iters, power, moves, fails = [], [], [], [], 0
     for k in range(n):
         v = float(wind(k * TS))
@@ -79,7 +79,7 @@ def do_mpc_controller(model, settings: NmpcSettings):  # noqa: ANN001, ANN201
         import do_mpc
     p = model.params
     m = do_mpc.model.Model("continuous", "SX")
-    x = m.set_variable("_x", "x", (8, 1))
+    x = m.set_variable("_x", "x", (model.nx, 1))
     u = m.set_variable("_u", "u")
     wind = m.set_variable("_tvp", "wind")
     pref = m.set_variable("_tvp", "pref")
@@ -100,15 +100,16 @@ def do_mpc_controller(model, settings: NmpcSettings):  # noqa: ANN001, ANN201
                                 "ipopt.warm_start_mult_bound_push": 1e-8, "ipopt.mu_init": 1e-3,
                                 "ipopt.nlp_scaling_method": "gradient-based"}
     s = settings
-    lterm = s.w_power * ((power - pref) / p["rated_power"]) ** 2 + s.w_tower * (x[4] / 0.1) ** 2 \
-        + s.w_torsion * ((x[0] - x[1]) / 0.01) ** 2 + s.w_fine * (x[7] - p["pitch_min"]) ** 2
+    i = {n: model.index(n) for n in ("v_t", "omega_r", "omega_g", "pitch", "current", "pitch_rate")}
+    lterm = s.w_power * ((power - pref) / p["rated_power"]) ** 2 + s.w_tower * (x[i["v_t"]] / 0.1) ** 2 \
+        + s.w_torsion * ((x[i["omega_r"]] - x[i["omega_g"]]) / 0.01) ** 2 + s.w_fine * (x[i["pitch"]] - p["pitch_min"]) ** 2
     mpc.set_objective(lterm=lterm, mterm=0 * x[0])
     mpc.set_rterm(u=s.w_voltage_move / p["voltage_limit"] ** 2)
-    lo = np.full(8, -np.inf)
-    hi = np.full(8, np.inf)
-    lo[5], hi[5] = -p["current_limit"], p["current_limit"]
-    lo[6], hi[6] = -p["pitch_rate_limit"], p["pitch_rate_limit"]
-    lo[7], hi[7] = p["pitch_min"], p["pitch_max"]
+    lo = np.full(model.nx, -np.inf)
+    hi = np.full(model.nx, np.inf)
+    lo[i["current"]], hi[i["current"]] = -p["current_limit"], p["current_limit"]
+    lo[i["pitch_rate"]], hi[i["pitch_rate"]] = -p["pitch_rate_limit"], p["pitch_rate_limit"]
+    lo[i["pitch"]], hi[i["pitch"]] = p["pitch_min"], p["pitch_max"]
     mpc.bounds["lower", "_x", "x"] = lo
     mpc.bounds["upper", "_x", "x"] = hi
     mpc.bounds["lower", "_u", "u"] = -p["voltage_limit"]

@@ -1,10 +1,19 @@
-"""The control model: equilibria, the generator curve and the modes against their sources."""
+"""The control model: equilibria, the generator, the edge mode, energy and the modes against their sources."""
 import casadi as ca
 import numpy as np
 import pytest
 
+from wecs_ocp.linear.linearize import linearize
+from wecs_ocp.linear.modal import modal_analysis
+from wecs_ocp.linear.trim import operating_point
 from wecs_ocp.model.drivetrain.testbench import torque_slip_curve
 from wecs_ocp.model.structure.reduced import modal_tower_component
+from wecs_ocp.model.turbine import build_model
+
+
+def _jacobian(cmodel, x, v, wind):
+    xs = ca.SX.sym("x", cmodel.nx)
+    return np.array(ca.Function("A", [xs], [ca.jacobian(cmodel.ode(xs, v, wind), xs)])(x))
 
 
 def test_rated_equilibrium_is_rated_power_and_balances_torque(cmodel):
@@ -14,25 +23,59 @@ def test_rated_equilibrium_is_rated_power_and_balances_torque(cmodel):
     assert np.max(np.abs(np.array(cmodel.ode(x, v, 16.0)).ravel())) < 1e-6
     # steady: aero torque = shaft torque + bearing damping
     aero, shaft = y[cmodel.output_index("aero_torque")], y[cmodel.output_index("lss_torque")]
-    assert aero - shaft == pytest.approx(cmodel.turbine.hub.damping * x[0], rel=1e-6)
+    assert aero - shaft == pytest.approx(cmodel.turbine.hub.damping * x[cmodel.index("omega_r")], rel=1e-6)
 
 
-def test_generator_fit_reproduces_the_dq_generator(turbine, cmodel):
-    assert cmodel.params["generator_fit_error_nm"] < 1e-3
-    curve = torque_slip_curve(turbine, np.array([-0.0017]))
-    w_g = (1 + 0.0017) * cmodel.params["omega_sync"]
-    x = np.array([w_g, w_g, 0.0, 0.0, 0.0, 0.0, 0.0, 0.2])
-    p = float(cmodel.output(x, 0.0, 16.0)[cmodel.output_index("power")])
-    assert p == pytest.approx(curve["power_w"][0], rel=1e-6)
+@pytest.mark.parametrize("slip", [-0.012, -0.0017, 0.004])
+def test_generator_steady_state_is_the_dq_machines(turbine, cmodel, slip):
+    """With psi_s' = 0 the steady state is exact: the power at a slip equals the dq bench's curve."""
+    w_g = (1 - slip) * cmodel.params["omega_sync"]
+    i_f = [cmodel.index("psi_dr"), cmodel.index("psi_qr")]
+    psi = ca.SX.sym("psi", 2)
+    x = ca.SX(cmodel.nominal)
+    x[cmodel.index("omega_r")], x[cmodel.index("omega_g")] = w_g, w_g
+    x[i_f[0]], x[i_f[1]] = psi[0], psi[1]
+    rate = ca.Function("rate", [psi], [cmodel.ode(x, 0.0, 16.0)[i_f]])
+    sol = ca.rootfinder("flux", "newton", rate)(cmodel.nominal[i_f])
+    p = float(ca.Function("p", [psi], [cmodel.output(x, 0.0, 16.0)[cmodel.output_index("power")]])(sol))
+    assert p == pytest.approx(torque_slip_curve(turbine, np.array([slip]))["power_w"][0], rel=1e-9, abs=1e-6)
+
+
+def test_energy_rate_is_the_power_balance(cmodel):
+    """dE/dt = aerodynamic + servo power - dissipation - air-gap power, at states off equilibrium."""
+    xs = ca.SX.sym("x", cmodel.nx)
+    u, w = ca.SX.sym("u"), ca.SX.sym("w")
+    rate = ca.Function("dE", [xs, u, w], [ca.mtimes(ca.jacobian(cmodel.energy(xs), xs), cmodel.ode(xs, u, w))])
+    rng = np.random.default_rng(0)
+    scale = np.array([0.02, 0.02, 5e-3, 0.2, 0.2, 0.02, 0.02, 0.05, 0.1, 5.0, 0.05, 0.05])
+    for _ in range(5):
+        x = cmodel.nominal + scale * rng.standard_normal(cmodel.nx)
+        v, wind = float(rng.uniform(-50, 50)), float(rng.uniform(13, 20))
+        y = np.array(cmodel.output(x, v, wind)).ravel()
+        balance = sum(y[cmodel.output_index(k)] for k in ("aero_power", "servo_power"))
+        balance -= sum(y[cmodel.output_index(k)] for k in ("dissipation", "airgap_power"))
+        assert float(rate(x, v, wind)) == pytest.approx(balance, rel=1e-9, abs=1e-6 * abs(y[cmodel.output_index("aero_power")]))
 
 
 def test_tower_mode_frequency(turbine, cmodel):
     """The linearised model has the modal tower's fore-aft frequency (aero damping shifts it little)."""
     x, v = cmodel.steady_state(16.0, power=750e3)
-    xs = ca.SX.sym("x", 8)
-    A = np.array(ca.Function("A", [xs], [ca.jacobian(cmodel.ode(xs, v, 16.0), xs)])(x))
-    freqs = np.abs(np.linalg.eigvals(A).imag) / (2 * np.pi)
+    freqs = np.abs(np.linalg.eigvals(_jacobian(cmodel, x, v, 16.0)).imag) / (2 * np.pi)
     f_t = cmodel.params["tower_frequency_hz"]
     assert np.min(np.abs(freqs - f_t)) < 0.02 * f_t
     top = turbine.nacelle.mass + turbine.hub.mass + 3 * turbine.blade.total_mass
     assert modal_tower_component(turbine, top, turbine.nacelle.tilt_inertia).meta["frequency_hz"] == pytest.approx(f_t)
+
+
+def test_edge_drivetrain_mode_is_the_dq_plants(turbine, cmodel):
+    """The collective edge / drivetrain / rotor-flux mode: within 2 % of the dq plant's named "1st edge"
+    (linearised, 164 states) at 16 m/s, and its damping within a factor 1.5."""
+    op = operating_point(build_model(turbine, "dq"), 16.0)
+    sys = linearize(op)
+    ref = next(m for m in modal_analysis(sys, list(sys.state_labels)).modes if m.name == "1st edge")
+    x, v = cmodel.steady_state(16.0, pitch=op.pitch)
+    ev = np.linalg.eigvals(_jacobian(cmodel, x, v, 16.0))
+    ev = ev[ev.imag > 0]
+    lam = ev[np.argmin(np.abs(np.abs(ev) / (2 * np.pi) - ref.frequency_hz))]
+    assert abs(lam) / (2 * np.pi) == pytest.approx(ref.frequency_hz, rel=0.02)
+    assert -lam.real / abs(lam) == pytest.approx(ref.damping_ratio, rel=0.5)

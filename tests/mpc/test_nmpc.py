@@ -106,21 +106,17 @@ def test_fatrop_solves_the_same_nlp_as_ipopt(cmodel):
 
 
 def test_sqp_on_hpipm_converges_to_the_ipopt_optimum(cmodel):
-    """The real-time iteration's machinery (sqpmethod, exact Hessian, HPIPM on the stage
+    """The real-time iteration's machinery (sqpmethod, Gauss-Newton Hessian, HPIPM on the stage
     structure), iterated to convergence, reaches the optimum IPOPT finds: the stage layout handed
-    to HPIPM is right."""
+    to HPIPM and the Gauss-Newton Hessian are right."""
     x, _ = cmodel.steady_state(15.0, power=750e3)
     ref = NmpcController(cmodel, replace(SETTINGS, tol=1e-8)).step(x, 16.5)
-    sqp = NmpcController(cmodel, replace(SETTINGS, solver="rti", sqp_iterations=40)).step(x, 16.5)
-    assert sqp.success
-    assert abs(sqp.u - ref.u) < 1e-3 * cmodel.params["voltage_limit"]
-    # the pitch plan: its rate-limited ramp (the first 8 stages) to 1e-3 deg, the rest within 1 deg;
-    # the later voltages are weakly determined (small move penalty), and the SQP, at HPIPM's speed
-    # tolerances, stops 0.1 % above the optimum cost on a nearby plan
+    sqp = NmpcController(cmodel, replace(SETTINGS, solver="rti", sqp_iterations=20, hpipm_mode="robust")).step(x, 16.5)
+    assert sqp.success and sqp.status == "Solve_Succeeded", sqp.status
+    assert abs(sqp.u - ref.u) < 1e-4 * cmodel.params["voltage_limit"]
     i = cmodel.index("pitch")
-    assert np.max(np.abs(sqp.plan_x[:8, i] - ref.plan_x[:8, i])) < np.radians(1e-3)
-    assert np.max(np.abs(sqp.plan_x[:, i] - ref.plan_x[:, i])) < np.radians(1.0)
-    assert sqp.cost == pytest.approx(ref.cost, rel=3e-3)
+    assert np.max(np.abs(sqp.plan_x[:, i] - ref.plan_x[:, i])) < np.radians(1e-3)
+    assert sqp.cost == pytest.approx(ref.cost, rel=1e-5)
 
 
 def test_settings_reject_unknown_solvers_and_zero_iterations():
@@ -128,3 +124,7 @@ def test_settings_reject_unknown_solvers_and_zero_iterations():
         NmpcSettings(solver="snopt")
     with pytest.raises(ParameterError, match="sqp_iterations"):
         NmpcSettings(solver="rti", sqp_iterations=0)
+    with pytest.raises(ParameterError, match="hessian 'bfgs'"):
+        NmpcSettings(solver="rti", hessian="bfgs")
+    with pytest.raises(ParameterError, match="hpipm_mode 'fast'"):
+        NmpcSettings(solver="rti", hpipm_mode="fast")

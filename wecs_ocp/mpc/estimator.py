@@ -1,6 +1,6 @@
 """Extended Kalman filter on the control model, with the rotor-effective wind speed as a state.
 
-Augmented state z = (x, V): the eight states of :mod:`.model` and the rotor-effective wind V,
+Augmented state z = (x, V): the twelve states of :mod:`.model` and the rotor-effective wind V,
 a random walk. Prediction over one sample with the held voltage: x+ = F(x, u, V) (RK4 with
 ten steps), V+ = V; covariance P+ = A P A^T + Q with A = dF/dz (exact, CasADi). Update with
 the measurements of :data:`~.model.MEASUREMENTS` (generator speed, pitch, motor current,
@@ -28,7 +28,7 @@ class EkfSettings:
 
     Attributes
     ----------
-    process_std : (8,) tuple
+    process_std : (12,) tuple
         Process noise of the model states per sample.
     wind_std : float (m/s)
         Random-walk step of the wind per sample (default 0.02 m/s). The filter's wind absorbs
@@ -43,7 +43,7 @@ class EkfSettings:
     rk4_steps : int
     """
 
-    process_std: tuple[float, ...] = (1e-3, 1e-3, 1e-5, 1e-4, 1e-3, 0.5, 1e-3, 1e-4)
+    process_std: tuple[float, ...] = (1e-3, 1e-3, 1e-5, 1e-3, 1e-3, 1e-4, 1e-4, 1e-4, 1e-3, 0.5, 1e-3, 1e-4)
     wind_std: float = 0.02
     measurement_std: tuple[float, ...] = (0.05, 1e-3, 0.5, 0.02, 3e4)
     rk4_steps: int = 10
@@ -64,7 +64,7 @@ class ExtendedKalmanFilter:
     ----------
     model : ControlModel
     sample_time : float (s)
-    x0 : (8,) array; wind0 : float (m/s)
+    x0 : (12,) array; wind0 : float (m/s)
         Initial estimate.
     settings : EkfSettings, optional
     """

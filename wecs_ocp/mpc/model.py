@@ -11,49 +11,81 @@ this model keeps its structure and replaces three parts, each for a measured rea
   over-predicts the power at 16 m/s, 8 deg by 8 % and its pitch sensitivity by a factor of about
   seven against the ``dq`` plant, whose soft blades twist by 3-5 deg; the surface matches the
   ``dq`` plant's steady torque to 0.1 %.
-- **generator**: the quasi-static torque-slip and power-slip curves of the dq generator on the
-  grid (:func:`~wecs_ocp.model.drivetrain.testbench.torque_slip_curve`), as the rational
-  functions (p0 + p1 s + p2 s^2) / (1 + q1 s + q2 s^2) of the slip s that the steady equivalent
-  circuit gives: fitted by linear least squares over -3 % to +1.5 %, they reproduce it to
-  rounding (1e-7 N m) and extrapolate as the machine does (polynomials did not, and sent
-  IPOPT's trial points astray).
-  The stator flux dynamics (50 Hz, lightly damped) are far above the pitch loop's bandwidth.
-- **high-speed shaft**: rigid (its stiffness referred to the rotor side, 3.6e10 N m/rad, is a
-  thousand times the main shaft's); the gear bodies and the generator rotor are one inertia.
+- **generator**: the dq induction machine of the ``dq`` preset with its stator transients
+  neglected (psi_s' = 0 in the synchronous frame: the "third-order" model of power-system
+  stability studies, Kundur 1994, sec. 7.2): the stator fluxes follow algebraically from the
+  grid voltage and the rotor fluxes, and the rotor fluxes psi_dr, psi_qr stay states. The stator
+  modes (50 Hz, 5 1/s damping) are far above the pitch loop; the rotor flux (time constant
+  L'/R_r L_s = 0.34 s against a slip frequency of up to 3 rad/s) is not: it makes the
+  generator's torque a spring and a damper on the shaft, which with the soft blades sets the
+  0.39 Hz mode below. The steady state is the dq machine's exactly. (Sessions 1-3 used the
+  quasi-static torque-slip curve: a pure damper, which locked the generator side and put the
+  drivetrain mode at 1.34 Hz.)
+- **drivetrain**: as in the ``control`` preset's rigid gearbox, one torsional spring on the
+  low-speed side with the static series stiffness of the main shaft, the meshes and the stage
+  shafts (:func:`~wecs_ocp.model.drivetrain.gearbox.equivalent_lss_stiffness`, 6.6e6 N m/rad,
+  5.5 times softer than the main shaft alone, which sessions 1-3 used), and the high-speed shaft
+  rigid (3.6e10 N m/rad referred to the rotor side); the gear bodies and the generator rotor
+  are one inertia.
 
-States (SI): ``omega_r`` rotor speed, ``omega_g`` generator-side speed referred to the rotor
-side (generator speed / gear ratio), ``theta`` main-shaft twist, ``x_t``, ``v_t`` tower-top
-fore-aft deflection and velocity (the first mode of the lumped tower,
-:func:`~wecs_ocp.model.structure.reduced.modal_tower_component`), ``current`` (A, each motor),
-``pitch_rate`` (rad/s) and ``pitch`` (rad) of the collective servo (:func:`~wecs_ocp.model.pitch.pitch_servo`'s
-equations without its voltage and current clips: the MPC keeps inside them). Input: the motor
-voltage (V). Parameter: the rotor-effective wind speed (m/s); the inflow is wind minus the
-tower-top velocity.
+And it adds one part the ``control`` preset does not have:
+
+- **collective edge mode**: the rigid rotor carries the blades' first edgewise mode
+  (:func:`~wecs_ocp.model.structure.reduced.edge_mode`, clamped at the root, at the synchronous
+  rotor speed), one collective modal coordinate q (tip edge deflection, m) coupled with the
+  rotation psi through the mass matrix::
+
+      [J_r    B c ] [psi'']   [Q_a - T_shaft - D_r psi'  ]
+      [B c    B m ] [q''  ] = [rho_e Q_a - B (k q + d q')]
+
+  J_r the rigid rotor's inertia, c, m, k, d the mode's coupling, mass, stiffness and damping.
+  The aerodynamic torque Q_a acts through the section forces f_i: its generalised force on q
+  is sum f_i phi_i = rho_e Q_a with rho_e = sum f_i phi_i / sum f_i r_i, the load shape taken
+  from the BEM at 16 m/s and rated power; the rotor speed the aerodynamics sees is the
+  load-weighted psi' + rho_e q', so that Q_a (psi' + rho_e q') is exactly the power of the
+  section forces. The soft blades of the paper's Table A1 put this mode, with the drivetrain,
+  at 0.39 Hz in the ``dq`` plant, where it dominates the pitch-to-power response (21 times its
+  steady gain at 16 m/s, ``docs/mpc.md``); the rigid rotor put the drivetrain mode at 1.34 Hz.
+
+States (SI): ``omega_r`` hub (rigid-rotor) speed, ``omega_g`` generator-side speed referred to
+the rotor side (generator speed / gear ratio), ``theta`` main-shaft twist, ``edge_q``,
+``edge_v`` the collective edge mode's tip deflection (m, in the direction of rotation) and its
+rate, ``x_t``, ``v_t`` tower-top fore-aft deflection and velocity (the first mode of the lumped
+tower, :func:`~wecs_ocp.model.structure.reduced.modal_tower_component`), ``current`` (A, each
+motor), ``pitch_rate`` (rad/s) and ``pitch`` (rad) of the collective servo
+(:func:`~wecs_ocp.model.pitch.pitch_servo`'s equations without its voltage and current clips: the
+MPC keeps inside them). Input: the motor voltage (V). Parameter: the rotor-effective wind speed
+(m/s); the inflow is wind minus the tower-top velocity.
+
+Energy: :meth:`ControlModel.energy` is the stored energy (kinetic, edge and shaft strain, tower);
+its rate equals the aerodynamic power less the dissipation and the generator's air-gap power
+(test ``tests/mpc/test_model.py``).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import casadi as ca
 import numpy as np
 
 from ..errors import ParameterError, TrimError
-from ..model.drivetrain.gearbox import lumped_inertia
+from ..model.drivetrain.gearbox import equivalent_lss_stiffness, lumped_inertia
 from ..model.drivetrain.generator import synchronous_speed
-from ..model.drivetrain.testbench import torque_slip_curve
 from ..model.pitch import pitch_servo
-from ..model.structure.reduced import modal_tower_component, rigid_rotor_inertia
+from ..model.structure.reduced import EdgeMode, edge_mode, modal_tower_component, rigid_rotor_inertia
 from ..parameters import Turbine, with_changes
-from .surface import AeroSurface, aero_surface
+from .surface import AeroSurface, aero_surface, quasi_static_solver
 
-STATES = ("omega_r", "omega_g", "theta", "x_t", "v_t", "current", "pitch_rate", "pitch")
-STATE_UNITS = ("rad/s", "rad/s", "rad", "m", "m/s", "A", "rad/s", "rad")
+STATES = ("omega_r", "omega_g", "theta", "edge_q", "edge_v", "psi_dr", "psi_qr", "x_t", "v_t", "current", "pitch_rate",
+          "pitch")
+STATE_UNITS = ("rad/s", "rad/s", "rad", "m", "m/s", "Wb", "Wb", "m", "m/s", "A", "rad/s", "rad")
+#: typical deviations of the states from :attr:`ControlModel.nominal` (SI), the NMPC's scaling
+STATE_SCALE = (0.01, 0.01, 4e-3, 0.3, 0.3, 0.03, 0.03, 0.1, 0.1, 10.0, 0.1, 0.3)
 OUTPUTS = ("power", "generator_speed", "tower_top_acc", "tower_base_moment", "lss_torque", "current", "pitch",
-           "pitch_rate", "rotor_speed", "aero_torque", "thrust", "tsr")
+           "pitch_rate", "rotor_speed", "aero_torque", "thrust", "tsr", "aero_power", "dissipation", "airgap_power",
+           "servo_power")
 #: the measurements of the estimator, in this order (SI): generator speed, pitch, motor current,
 #: tower-top fore-aft acceleration, electrical power
-#: slip range of the generator's fitted torque and power curves: [-range, range / 2] (-)
-GENERATOR_SLIP_RANGE = 0.03
 MEASUREMENTS = ("generator_speed", "pitch", "current", "tower_top_acc", "power")
 
 
@@ -69,15 +101,22 @@ class ControlModel:
         ``(x (8,), u (1,) V, wind (1,) m/s) -> xdot``.
     output : ca.Function
         ``(x, u, wind) -> y`` with :data:`OUTPUTS` in order (SI).
+    energy : ca.Function
+        ``x -> E`` (J): the stored energy. Its rate is ``aero_power + servo_power - dissipation
+        - airgap_power`` (outputs).
     params : dict
         Inertias, stiffnesses, limits (SI), for documentation and the baseline.
+    nominal : (12,) array
+        The steady state at rated power and :data:`EDGE_LOAD_WIND` (the NMPC's scaling offset).
     """
 
     turbine: Turbine
     surface: AeroSurface
     ode: ca.Function
     output: ca.Function
+    energy: ca.Function
     params: dict[str, float] = field(default_factory=dict)
+    nominal: np.ndarray | None = None
 
     @property
     def nx(self) -> int:
@@ -112,7 +151,7 @@ class ControlModel:
 
         Returns
         -------
-        x : (8,) array
+        x : (10,) array
             The state.
         voltage : float (V)
             The motor voltage that holds the pitch (R i).
@@ -125,24 +164,27 @@ class ControlModel:
         if (pitch is None) == (power is None):
             raise ParameterError("steady_state: give exactly one of pitch or power")
         p = self.params
-        z = ca.SX.sym("z", 5)   # omega_r (= omega_g), theta, x_t, current, pitch
-        beta = z[4] if power is not None else ca.SX(pitch)
-        x = ca.vertcat(z[0], z[0], z[1], z[2], 0, z[3], 0, beta)
-        v = p["armature_resistance"] * z[3]
+        z = ca.SX.sym("z", 8)   # omega_r (= omega_g), theta, edge_q, psi_dr, psi_qr, x_t, current, pitch
+        beta = z[7] if power is not None else ca.SX(pitch)
+        x = ca.vertcat(z[0], z[0], z[1], z[2], 0, z[3], z[4], z[5], 0, z[6], 0, beta)
+        v = p["armature_resistance"] * z[6]
         f = self.ode(x, v, wind)
-        eqs = [f[0], f[1], f[4], f[6]]
-        eqs.append((self.output(x, v, wind)[0] - power) / 1e5 if power is not None else z[4] - pitch)
+        eqs = [f[self.index(n)] for n in ("omega_r", "omega_g", "edge_v", "psi_dr", "psi_qr", "v_t", "pitch_rate")]
+        eqs.append((self.output(x, v, wind)[0] - power) / 1e5 if power is not None else z[7] - pitch)
         res = ca.Function("res", [z], [ca.vertcat(*eqs)])
         solver = ca.rootfinder("trim", "newton", res, {"error_on_fail": False, "max_iter": 50, "abstol": 1e-9})
-        guess = np.array([p["omega_sync"], 1e5 / p["K_ms"], 0.05, 0.0, np.radians(5.0) if pitch is None else pitch])
+        psi0 = (self.nominal[[self.index("psi_dr"), self.index("psi_qr")]] if self.nominal is not None
+                else _rotor_flux_guess(self.turbine))
+        guess = np.array([p["omega_sync"], 1e5 / p["K_ms"], 0.0, *psi0, 0.05, 0.0,
+                          np.radians(5.0) if pitch is None else pitch])
         zs = np.array(solver(guess)).ravel()
         r = np.array(res(zs)).ravel()
         if not (np.all(np.isfinite(zs)) and np.max(np.abs(r)) < 1e-6):
             raise TrimError(f"control model: no equilibrium at {wind} m/s "
                             + (f"and pitch {np.degrees(pitch):.2f} deg" if pitch is not None else f"and {power / 1e3:.0f} kW")
                             + f" (residual {np.max(np.abs(r)):.3g}); for power, the wind may be below rated")
-        xs = np.array([zs[0], zs[0], zs[1], zs[2], 0.0, zs[3], 0.0, zs[4]])
-        return xs, float(p["armature_resistance"] * zs[3])
+        xs = np.array([zs[0], zs[0], zs[1], zs[2], 0.0, zs[3], zs[4], zs[5], 0.0, zs[6], 0.0, zs[7]])
+        return xs, float(p["armature_resistance"] * zs[6])
 
 
 _SURFACES: dict[str, AeroSurface] = {}
@@ -172,7 +214,7 @@ def control_model(turbine: Turbine, surface: AeroSurface | None = None) -> Contr
     w_s = synchronous_speed(turbine)
     J_r, D_r = rigid_rotor_inertia(turbine), turbine.hub.damping
     J_g = (turbine.generator.inertia + lumped_inertia(turbine)) * ratio**2
-    K, D = turbine.shafts.K_ms, turbine.shafts.D_ms
+    K, D = equivalent_lss_stiffness(turbine), turbine.shafts.D_ms   # the rigid gearbox's, as in the control preset
     blade = turbine.blade
     top_mass = turbine.nacelle.mass + turbine.hub.mass + B * blade.total_mass
     tower = modal_tower_component(turbine, top_mass, turbine.nacelle.tilt_inertia)
@@ -182,56 +224,114 @@ def control_model(turbine: Turbine, surface: AeroSurface | None = None) -> Contr
     pp = turbine.pitch
     J_p, B_p = float(servo.meta["inertia"]), float(servo.meta["friction"])
 
-    slips = np.linspace(-GENERATOR_SLIP_RANGE, 0.5 * GENERATOR_SLIP_RANGE, 91)
-    curve = torque_slip_curve(turbine, slips)
-    c_torque, fit_torque = _rational_fit(slips, curve["torque_nm"])
-    c_power, _ = _rational_fit(slips, curve["power_w"])
-
-    def torque_e(slip: ca.SX) -> ca.SX:
-        return _rational(c_torque, slip)
-
-    def power_e(slip: ca.SX) -> ca.SX:
-        return _rational(c_power, slip)
+    edge = edge_mode(turbine, w_s / ratio)
+    rho_e = _edge_load_ratio(turbine, surf, edge)
+    M_rot = np.array([[J_r, B * edge.coupling], [B * edge.coupling, B * edge.modal_mass]])
+    M_inv = np.linalg.inv(M_rot)
 
     x, u, wind = ca.SX.sym("x", len(STATES)), ca.SX.sym("u"), ca.SX.sym("wind")
-    w_r, w_g, theta, x_t, v_t, cur, rate, beta = (x[i] for i in range(len(STATES)))
+    w_r, w_g, theta, q_e, v_e, psi_dr, psi_qr, x_t, v_t, cur, rate, beta = (x[i] for i in range(len(STATES)))
     v_rel = wind - v_t
-    lam = w_r * R / v_rel
+    w_aero = w_r + rho_e * v_e           # the load-weighted speed of the blade sections over their radius
+    lam = w_aero * R / v_rel
     cp, ct, cm = surf.casadi()(lam, beta)
     q = 0.5 * rho * area * v_rel**2
-    q_aero, thrust, moment = q * v_rel * cp / w_r, q * ct, q * R * cm
+    q_aero, thrust, moment = q * v_rel * cp / w_aero, q * ct, q * R * cm
     shaft = K * theta + D * (w_r - w_g)
-    slip = (w_s - ratio * w_g) / w_s
-    t_gen = -torque_e(slip) * ratio     # torque_e is ON the generator rotor, positive with rotation
+    gen = _generator_without_stator_transients(turbine, ca.vertcat(psi_dr, psi_qr), ratio * w_g)
+    t_gen = -gen["torque"] * ratio     # gen["torque"] is ON the generator rotor, positive with rotation
     tower_ode = ca.substitute(tower.ode, ca.vertcat(tower.x, tower.u), ca.vertcat(x_t, v_t, thrust))
     tower_y = ca.substitute(tower.y, ca.vertcat(tower.x, tower.u), ca.vertcat(x_t, v_t, thrust))
     emf = pp.motor_constant * pp.gear_ratio * rate
-    ode = ca.vertcat((q_aero - shaft - D_r * w_r) / J_r,
+    k_e, d_e = B * edge.stiffness, B * edge.damping
+    rotor_acc = ca.mtimes(ca.DM(M_inv), ca.vertcat(q_aero - shaft - D_r * w_r, rho_e * q_aero - k_e * q_e - d_e * v_e))
+    ode = ca.vertcat(rotor_acc[0],
                      (shaft - t_gen) / J_g,
                      w_r - w_g,
+                     v_e,
+                     rotor_acc[1],
+                     gen["flux_rate"],
                      tower_ode,
                      (u - pp.armature_resistance * cur - emf) / pp.armature_inductance,
                      (B * pp.gear_ratio * pp.motor_constant * cur - B_p * rate + B * moment) / J_p,
                      rate)
-    y = ca.vertcat(power_e(slip), ratio * w_g, tower_y[tower.index("y", "top_fa.acceleration")],
-                   tower_y[tower.index("y", "base_fa.moment")], shaft, cur, beta, rate, w_r, q_aero, thrust, lam)
+    tower_diss = ca.substitute(tower.dissipation, tower.x, ca.vertcat(x_t, v_t))
+    aero_power = q_aero * w_aero + thrust * v_t + B * moment * rate
+    dissipation = (D_r * w_r**2 + d_e * v_e**2 + D * (w_r - w_g) ** 2 + tower_diss
+                   + B * pp.armature_resistance * cur**2 + B_p * rate**2)
+    y = ca.vertcat(gen["power"], ratio * w_g, tower_y[tower.index("y", "top_fa.acceleration")],
+                   tower_y[tower.index("y", "base_fa.moment")], shaft, cur, beta, rate, w_r, q_aero, thrust, lam,
+                   aero_power, dissipation, t_gen * w_g, B * u * cur)
+    speeds = ca.vertcat(w_r, v_e)
+    energy = (0.5 * ca.mtimes([speeds.T, ca.DM(M_rot), speeds]) + 0.5 * k_e * q_e**2 + 0.5 * J_g * w_g**2
+              + 0.5 * K * theta**2 + ca.substitute(tower.energy, tower.x, ca.vertcat(x_t, v_t))
+              + 0.5 * J_p * rate**2 + 0.5 * B * pp.armature_inductance * cur**2)
     params = {"J_rotor": J_r, "J_generator_side": J_g, "K_ms": K, "D_ms": D, "omega_sync": w_s / ratio,
+              "edge_frequency_hz": edge.frequency_hz, "edge_modal_mass": edge.modal_mass,
+              "edge_coupling": edge.coupling, "edge_load_ratio": rho_e,
               "modal_mass": float(tower.meta["modal_mass"]), "tower_frequency_hz": float(tower.meta["frequency_hz"]),
               "pitch_inertia": J_p, "pitch_friction": B_p, "armature_resistance": pp.armature_resistance,
               "voltage_limit": pp.voltage_limit, "current_limit": pp.current_limit, "pitch_min": pp.pitch_min,
               "pitch_max": pp.pitch_max, "pitch_rate_limit": pp.pitch_rate_limit,
-              "rated_power": turbine.turbine.rated_power, "generator_fit_error_nm": float(fit_torque)}
-    return ControlModel(turbine=turbine, surface=surf,
-                        ode=ca.Function("control_ode", [x, u, wind], [ode], ["x", "u", "wind"], ["xdot"]),
-                        output=ca.Function("control_y", [x, u, wind], [y], ["x", "u", "wind"], ["y"]), params=params)
+              "rated_power": turbine.turbine.rated_power}
+    model = ControlModel(turbine=turbine, surface=surf,
+                         ode=ca.Function("control_ode", [x, u, wind], [ode], ["x", "u", "wind"], ["xdot"]),
+                         output=ca.Function("control_y", [x, u, wind], [y], ["x", "u", "wind"], ["y"]),
+                         energy=ca.Function("control_energy", [x], [energy], ["x"], ["energy"]), params=params)
+    return replace(model, nominal=model.steady_state(EDGE_LOAD_WIND, power=model.params["rated_power"])[0])
 
 
-def _rational_fit(s: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, float]:
-    """Coefficients (p0, p1, p2, q1, q2) of y = (p0 + p1 s + p2 s^2) / (1 + q1 s + q2 s^2) and the largest error."""
-    A = np.column_stack([np.ones_like(s), s, s**2, -y * s, -y * s**2])
-    c = np.linalg.lstsq(A, y, rcond=None)[0]
-    return c, float(np.max(np.abs(_rational(c, s) - y)))
+#: wind speed (m/s) of the section load shape that sets the edge mode's aerodynamic coupling
+EDGE_LOAD_WIND = 16.0
 
 
-def _rational(c: np.ndarray, s: ca.SX | np.ndarray) -> ca.SX | np.ndarray:
-    return (c[0] + c[1] * s + c[2] * s**2) / (1 + c[3] * s + c[4] * s**2)
+def _edge_load_ratio(turbine: Turbine, surf: AeroSurface, edge: EdgeMode) -> float:
+    """rho_e = sum f_i phi_i / sum f_i r_i with the BEM's tangential section forces at
+    :data:`EDGE_LOAD_WIND` and the pitch of rated power (quasi-static torsion included)."""
+    omega, wind = surf.omega_ref, EDGE_LOAD_WIND
+    aero_rated = turbine.turbine.rated_power / 0.965   # the electrical efficiency near rated (NmpcController)
+    pitches = np.radians(np.arange(0.0, 28.01, 0.25))
+    power = np.array([surf.loads(wind, omega, b)["power"] for b in pitches])
+    beyond = np.flatnonzero(power < aero_rated)
+    if len(beyond) == 0 or beyond[0] == 0:
+        raise TrimError(f"control model: no pitch gives rated power at {wind} m/s for the edge mode's load shape")
+    k = beyond[0]   # rated power lies between pitches k-1 and k
+    pitch = float(pitches[k - 1] + (pitches[k] - pitches[k - 1]) * (power[k - 1] - aero_rated) / (power[k - 1] - power[k]))
+    f_t = np.array(quasi_static_solver(turbine)([wind, omega, pitch], np.zeros(turbine.blade.n_sections))[5]).ravel()
+    return float(f_t @ edge.shape / (f_t @ edge.radius))
+
+
+def _generator_without_stator_transients(turbine: Turbine, psi_r: ca.SX, omega_m: ca.SX) -> dict[str, ca.SX]:
+    """The dq machine of :func:`~wecs_ocp.model.drivetrain.generator.induction_generator` with
+    psi_s' = 0 on the stiff grid (v = (V_n, 0), no series impedance): the stator equations
+    0 = v - R_s i_s - w_s J psi_s with i_s = (L_r psi_s - L_m psi_r) / det are linear in psi_s.
+
+    Returns ``flux_rate`` (psi_r', Wb/s), ``torque`` (N m on the rotor, motor sign) and
+    ``power`` (W delivered to the grid) at rotor fluxes ``psi_r`` (Wb) and speed ``omega_m`` (rad/s).
+    """
+    g, grid = turbine.generator, turbine.grid
+    if grid.series_resistance or grid.series_inductance:
+        raise ParameterError("control model: the generator's reduced model needs a stiff grid at the terminals "
+                             f"(series_resistance and series_inductance 0), got {grid.series_resistance} ohm, "
+                             f"{grid.series_inductance} H")
+    w_s, p = 2.0 * np.pi * grid.frequency, g.pole_pairs
+    L_s, L_r = g.L_ls + g.L_m, g.L_lr + g.L_m
+    det = L_s * L_r - g.L_m**2
+    a, b, v_d = g.R_s * L_r / det, g.R_s * g.L_m / det, grid.voltage
+    # [a, -w_s; w_s, a] psi_s = (v_d + b psi_dr, b psi_qr)
+    rhs_d, rhs_q = v_d + b * psi_r[0], b * psi_r[1]
+    n2 = a**2 + w_s**2
+    psi_s = ca.vertcat(a * rhs_d + w_s * rhs_q, -w_s * rhs_d + a * rhs_q) / n2
+    i_s = (L_r * psi_s - g.L_m * psi_r) / det
+    i_r = (L_s * psi_r - g.L_m * psi_s) / det
+    w_sl = w_s - p * omega_m
+    flux_rate = ca.vertcat(-g.R_r * i_r[0] + w_sl * psi_r[1], -g.R_r * i_r[1] - w_sl * psi_r[0])
+    return {"flux_rate": flux_rate, "torque": p * (psi_s[0] * i_s[1] - psi_s[1] * i_s[0]), "power": -v_d * i_s[0]}
+
+
+def _rotor_flux_guess(turbine: Turbine) -> np.ndarray:
+    """Rotor fluxes at synchronous speed (no rotor current): psi_r = L_m / L_s psi_s, psi_s from the stator."""
+    g = turbine.generator
+    L_s = g.L_ls + g.L_m
+    psi_s_q = -turbine.grid.voltage / (2.0 * np.pi * turbine.grid.frequency)   # v_d = -w_s psi_qs, R_s neglected
+    return np.array([0.0, g.L_m / L_s * psi_s_q])

@@ -51,12 +51,13 @@ import numpy as np
 from ..collocation import radau_differentiation
 from ..errors import MpcError, ParameterError
 from ..guards import check_finite
+from .model import STATE_SCALE as MODEL_STATE_SCALE
 from .model import STATES, ControlModel
 
 #: the NLP's variables are (state - offset) / scale; typical deviations (SI) of omega_r, omega_g
 #: (about the synchronous speed, set per model), theta, x_t, v_t, current, rate, pitch. The power
 #: depends on the generator slip so steeply (750 kW per 0.0015 rad/s) that the speeds need it.
-STATE_SCALE = np.array([0.01, 0.01, 4e-3, 0.1, 0.1, 10.0, 0.1, 0.3])
+STATE_SCALE = np.array(MODEL_STATE_SCALE)
 IPOPT_SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
 
@@ -88,6 +89,17 @@ class NmpcSettings:
     sqp_iterations : int
         SQP iterations per sample of ``solver="rti"``: 1 is the real-time iteration; more make
         it a (truncated) SQP solve.
+    hpipm_mode : {"speed_abs", "speed", "balance", "robust"}
+        HPIPM's preset (``qp_solver="hpipm"``): ``speed_abs``, the fastest, solves each QP to a
+        fixed absolute accuracy, enough for one step per sample but not for an SQP to converge
+        on (20 iterations stopped 0.5 % above IPOPT's cost); ``robust`` converges to IPOPT's
+        optimum (test ``tests/mpc/test_nmpc.py``) at about nine times the cost per QP.
+    hessian : {"gauss-newton", "exact"}
+        The QP Hessian of ``solver="rti"``: Gauss-Newton (2 J_r^T J_r of the cost's residuals r,
+        positive semidefinite, the classical RTI's) or the exact Hessian of the Lagrangian, which
+        with the control model's rotor-flux and edge dynamics is indefinite: HPIPM's interior
+        point then returns inaccurate QP steps and 40 exact-Hessian SQP iterations stopped 0.1 %
+        above IPOPT's cost with the pitch plan 1.4 deg off.
     max_iter : int
         Iteration limit of IPOPT and fatrop.
     tol : float
@@ -109,6 +121,8 @@ class NmpcSettings:
     solver: str = "ipopt"
     qp_solver: str = "hpipm"
     sqp_iterations: int = 1
+    hpipm_mode: str = "speed_abs"
+    hessian: str = "gauss-newton"
     max_iter: int = 50
     tol: float = 1e-5
 
@@ -121,6 +135,11 @@ class NmpcSettings:
         if self.sqp_iterations < 1 or self.max_iter < 1:
             raise ParameterError(f"NmpcSettings: sqp_iterations and max_iter must be >= 1; "
                                  f"got {self.sqp_iterations}, {self.max_iter}")
+        if self.hpipm_mode not in ("speed_abs", "speed", "balance", "robust"):
+            raise ParameterError(f"NmpcSettings: hpipm_mode '{self.hpipm_mode}' is not known; expected 'speed_abs', "
+                                 "'speed', 'balance' or 'robust'")
+        if self.hessian not in ("gauss-newton", "exact"):
+            raise ParameterError(f"NmpcSettings: hessian '{self.hessian}' is not known; expected 'gauss-newton' or 'exact'")
         if self.solver not in ("ipopt", "fatrop", "rti"):
             raise ParameterError(f"NmpcSettings: solver '{self.solver}' is not known; expected 'ipopt', 'fatrop' or 'rti'")
 
@@ -173,8 +192,7 @@ class NmpcController:
         if s.rotor_speed_max is None:
             s = replace(s, rotor_speed_max=1.02 * model.params["omega_sync"])
         self.settings = s
-        self._offset = np.zeros(model.nx)
-        self._offset[[model.index("omega_r"), model.index("omega_g")]] = model.params["omega_sync"]
+        self._offset = np.asarray(model.nominal, dtype=float)   # variables are deviations from it over STATE_SCALE
         self._build()
         self._prev: dict[str, np.ndarray] | None = None
         self._last: MpcStep | None = None
@@ -199,7 +217,7 @@ class NmpcController:
         P_r, V_lim, r_lim = p["rated_power"], p["voltage_limit"], p["pitch_rate_limit"]
         i_rate, i_pitch, i_vt, i_wr, i_wg = (m.index(n) for n in ("pitch_rate", "pitch", "v_t", "omega_r", "omega_g"))
         g, names, lbg, ubg = [], [], [], []   # x_0 = (estimate, previous voltage) by its bounds, set per solve
-        J = 0
+        J, res = 0, []
         for k in range(N):
             pts = [X[k], *Xc[k]]
             end = Xc[k][d - 1]   # Radau: the last collocation point is the end of the stage
@@ -215,12 +233,17 @@ class NmpcController:
             lbg += [0.0] * (nx + 1 + nx * d) + [-np.inf, -np.inf]
             ubg += [0.0] * (nx + 1 + nx * d) + [1.0 + s.power_margin, float(s.rotor_speed_max)]
             du, dr = U[k] - Up[k], end[i_rate] - X[k][i_rate]
-            J += s.w_power * ((power - pref[k]) / P_r) ** 2 + s.w_voltage_move * (du / V_lim) ** 2
-            J += s.w_rate_move * (dr / r_lim) ** 2 + s.w_tower * (end[i_vt] / 0.1) ** 2
-            J += s.w_torsion * ((end[i_wr] - end[i_wg]) / 0.01) ** 2
-            J += s.w_fine * (end[i_pitch] - p["pitch_min"]) ** 2 + s.w_slack * (S[k] + S[k] ** 2)
+            # the cost is a sum of squares plus the slacks' linear term (the Gauss-Newton Hessian's form)
+            res.append(ca.vertcat(np.sqrt(s.w_power) * (power - pref[k]) / P_r, np.sqrt(s.w_voltage_move) * du / V_lim,
+                                  np.sqrt(s.w_rate_move) * dr / r_lim, np.sqrt(s.w_tower) * end[i_vt] / 0.1,
+                                  np.sqrt(s.w_torsion) * (end[i_wr] - end[i_wg]) / 0.01,
+                                  np.sqrt(s.w_fine) * (end[i_pitch] - p["pitch_min"]), np.sqrt(s.w_slack) * S[k]))
+            J += s.w_slack * S[k]
         w = ca.vertcat(*[v for k in range(N) for v in (Xs[k], Up[k], *Xcs[k], U[k], S[k])], Xs[N], Up[N])
         P = ca.vertcat(wind, pref)
+        r = ca.vertcat(*res)
+        J += ca.sumsqr(r)
+        self._gauss_newton = _gauss_newton_hessian(w, P, r, len(g))
         lo_x, hi_x = -np.inf * np.ones(nx), np.inf * np.ones(nx)
         lo_x[m.index("current")], hi_x[m.index("current")] = -p["current_limit"], p["current_limit"]
         lo_x[i_rate], hi_x[i_rate] = -r_lim, r_lim
@@ -270,12 +293,14 @@ class NmpcController:
             fo = {"print_level": 0, "max_iter": s.max_iter, "tol": s.tol}
             return (ca.nlpsol("nmpc", "fatrop", nlp, {**base, "fatrop": {**fo, "mu_init": 1e-3, "bound_push": 1e-8}}),
                     ca.nlpsol("nmpc_cold", "fatrop", nlp, {**base, "fatrop": fo}))
-        qp_opts = {"hpipm": {**layout, "error_on_fail": False, "hpipm": {"mode": "speed_abs"}},
+        qp_opts = {"hpipm": {**layout, "error_on_fail": False, "hpipm": {"mode": s.hpipm_mode}},
                    "qrqp": {"print_iter": False, "print_header": False, "error_on_fail": False},
                    "osqp": {"error_on_fail": False,
                             "osqp": {"verbose": False, "eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 4000}}}[s.qp_solver]
         opts = {"max_iter": s.sqp_iterations, "qpsol": s.qp_solver, "qpsol_options": qp_opts, "print_header": False,
                 "print_iteration": False, "print_status": False, "print_time": False, "error_on_fail": False, **cse}
+        if s.hessian == "gauss-newton":
+            opts["hess_lag"] = self._gauss_newton
         return ca.nlpsol("nmpc_rti", "sqpmethod", nlp, opts), None
 
     # ---- references ----------------------------------------------------------------------------
@@ -322,11 +347,11 @@ class NmpcController:
                        success=False, iterations=0, solve_time=0.0, cost=float("nan"), fallback=True)
 
     def step(self, x_est: np.ndarray, preview: np.ndarray | float) -> MpcStep:
-        """Solve for the voltage plan from the estimate ``x_est`` (8,) and the wind ``preview``.
+        """Solve for the voltage plan from the estimate ``x_est`` (12,) and the wind ``preview``.
 
         Parameters
         ----------
-        x_est : (8,) array
+        x_est : (12,) array
             State estimate (SI, :data:`~.model.STATES`).
         preview : float or (N,) array (m/s)
             Wind over the horizon; a number is held over the horizon (persistence).
@@ -398,3 +423,12 @@ class NmpcController:
             for i in np.flatnonzero(over > tol):
                 out.append((float(over[i]), f"{names[i]} by {over[i]:.3g}"))
         return [t for _, t in sorted(out, reverse=True)]
+
+
+def _gauss_newton_hessian(w: ca.SX, p: ca.SX, r: ca.SX, n_g: int) -> ca.Function:
+    """The Gauss-Newton Hessian of the Lagrangian of f = |r|^2 + linear terms: lam_f 2 J^T J (no
+    constraint curvature), as nlpsol's ``hess_lag`` (x, p, lam_f, lam_g) -> hess_gamma_x_x."""
+    lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", n_g)
+    Jr = ca.jacobian(r, w)
+    return ca.Function("nlp_hess_l", [w, p, lam_f, lam_g], [2 * lam_f * ca.mtimes(Jr.T, Jr)],
+                       ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"])

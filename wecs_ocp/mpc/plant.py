@@ -21,6 +21,11 @@ from ..errors import ParameterError, SimulationError, TrimError
 from ..guards import check_finite
 from ..linear.trim import operating_point, steady_state
 from ..model.turbine import TurbineModel, build_model
+from ..model.drivetrain.gearbox import equivalent_lss_stiffness
+from ..model.drivetrain.generator import synchronous_speed
+from ..model.structure.beam import relative_displacement_map
+from ..model.structure.blade import blade_structure
+from ..model.structure.reduced import edge_mode
 from .model import ControlModel
 
 #: the roles the closed loop records from the plant (TurbineModel.signals keys)
@@ -101,16 +106,7 @@ class SampledPlant:
         xs, us = ca.MX.sym("x", dae.n_x), ca.MX.sym("u", dae.n_u)
         self._y = ca.Function("measure", [xs, us], [dae.output_function(0.0, xs, ca.MX(dae.n_z, 1), us, ca.MX(0, 1))[rows]])
         self._has_root = "blade1_root_flap_moment" in sig
-        ratio = model.turbine.gearbox.ratio
-        rows_fs = [dae.index("y", sig["rotor_speed"]), dae.index("y", sig["generator_speed"]),
-                   dae.index("y", sig["tower_top_fa"]), dae.index("y", "tower.top_fa.v")]
-        pitch_states = [[dae.index("x", f"{sig[f'pitch{b}'].split('.')[0]}.{k}") for b in blades]
-                        for k in ("current", "pitch_rate", "pitch")]
-        y_all = dae.output_function(0.0, xs, ca.MX(dae.n_z, 1), us, ca.MX(0, 1))
-        twist = xs[dae.index("x", "drivetrain.theta_main_shaft")]
-        full = ca.vertcat(y_all[rows_fs[0]], y_all[rows_fs[1]] / ratio, twist, y_all[rows_fs[2]], y_all[rows_fs[3]],
-                          *[sum(xs[i] for i in idx) / len(idx) for idx in pitch_states])
-        self._full = ca.Function("full_state", [xs, us], [full])
+        self._full = _full_state_map(model, xs, us, dae.output_function(0.0, xs, ca.MX(dae.n_z, 1), us, ca.MX(0, 1)))
 
     def input_vector(self, command: float, wind: float) -> np.ndarray:
         dae = self.model.dae
@@ -162,7 +158,16 @@ class SampledPlant:
         return xf
 
     def full_state(self, x: np.ndarray, command: float, wind: float) -> np.ndarray:
-        """The control model's eight states read from the plant's state (blade means for the servo)."""
+        """The control model's states read from the plant's state (see :func:`_full_state_map`).
+
+        Raises
+        ------
+        ParameterError
+            The plant has no dq rotor fluxes (the ``paper`` preset's generator is in abc).
+        """
+        if self._full is None:
+            raise ParameterError(f"{self.model.dae.name}: full-state feedback needs the dq generator's rotor fluxes; "
+                                 "the paper plant's generator is in the abc frame: use the EKF (estimator 'ekf')")
         return np.array(self._full(x, self.input_vector(command, wind))).ravel()
 
     def sample(self, x: np.ndarray, command: float, wind: float) -> PlantSample:
@@ -175,6 +180,44 @@ class SampledPlant:
                            pitch_rate=float(np.mean(rate)), current=float(np.mean(cur)), current_max=float(np.max(np.abs(cur))),
                            tower_top_acc=float(y[3]), tower_base_moment=float(y[4]), lss_torque=float(y[5]),
                            blade_root_moment=root, voltage=float(y[-1]))
+
+
+def _full_state_map(model: TurbineModel, xs: ca.MX, us: ca.MX, y_all: ca.MX) -> ca.Function | None:
+    """The control model's states (:data:`~.model.STATES`) as a Function of the plant's (x, u).
+
+    Rotor and generator-side speeds, the drivetrain's twist as the shaft torque over the
+    equivalent stiffness, the collective edge mode as the blades' mean projection of their
+    edgewise deflections and velocities relative to the rigid rotation onto the first edge mode
+    (mass-weighted, :meth:`~wecs_ocp.model.structure.reduced.EdgeMode.project`), the generator's
+    rotor fluxes, the tower top and the blades' mean servo states. None without dq rotor fluxes.
+    """
+    dae, sig, t = model.dae, model.signals, model.turbine
+    names = dae.state_names
+    if "generator.psi_dr" not in names:
+        return None
+    ratio = t.gearbox.ratio
+    rotor_speed = y_all[dae.index("y", sig["rotor_speed"])]
+    mode = edge_mode(t, synchronous_speed(t) / ratio)
+    mesh = blade_structure(t.blade).edge
+    A = relative_displacement_map(mesh)
+    rigid = np.ravel(np.column_stack([mesh.radius, np.ones(mesh.n)]))   # (r_i, 1) per unit rotor speed
+    edge_q, edge_v = [], []
+    for b in range(1, model.n_blades + 1):
+        d = ca.vertcat(*[xs[names.index(f"blade{b}.edge.{k}{i}")] for i in range(1, mesh.n + 1) for k in ("d", "phi")])
+        vel = ca.vertcat(*[xs[names.index(f"blade{b}.edge.{k}{i}")] for i in range(1, mesh.n + 1) for k in ("v", "w")])
+        weights = ca.DM(mode.shape_full @ mode.mass_matrix / mode.modal_mass).T
+        edge_q.append(ca.mtimes(weights, ca.mtimes(ca.DM(A), d)))
+        edge_v.append(ca.mtimes(weights, vel - rotor_speed * ca.DM(rigid)))
+    blades = range(1, model.n_blades + 1) if not model.collective else [1]
+    pitch_states = [[names.index(f"{sig[f'pitch{b}'].split('.')[0]}.{k}") for b in blades]
+                    for k in ("current", "pitch_rate", "pitch")]
+    full = ca.vertcat(rotor_speed, y_all[dae.index("y", sig["generator_speed"])] / ratio,
+                      y_all[dae.index("y", sig["lss_torque"])] / equivalent_lss_stiffness(t),
+                      sum(edge_q) / len(edge_q), sum(edge_v) / len(edge_v),
+                      xs[names.index("generator.psi_dr")], xs[names.index("generator.psi_qr")],
+                      y_all[dae.index("y", sig["tower_top_fa"])], y_all[dae.index("y", "tower.top_fa.v")],
+                      *[sum(xs[i] for i in idx) / len(idx) for idx in pitch_states])
+    return ca.Function("full_state", [xs, us], [full])
 
 
 class ModelPlant:
@@ -194,6 +237,8 @@ class ModelPlant:
         self._steps = steps
         pp = model.turbine.pitch
         self._loop = (8.0, 1.0, 20.0, 0.05, pp)   # the servo position loop's gains (pitch.pitch_controller)
+        self._nx = model.nx
+        self._i_cur, self._i_rate, self._i_pitch = (model.index(n) for n in ("current", "pitch_rate", "pitch"))
 
     def initial_state(self, wind: float, pitch: float) -> tuple[np.ndarray, float]:
         x, v = self.control.steady_state(wind, pitch=pitch)
@@ -204,9 +249,9 @@ class ModelPlant:
     def _voltage(self, x: np.ndarray, command: float) -> tuple[float, float]:
         k_beta, k_p, k_i, t_aw, pp = self._loop
         ref = min(max(command, pp.pitch_min), pp.pitch_max)
-        rate_ref = min(max(k_beta * (ref - x[7]), -pp.pitch_rate_limit), pp.pitch_rate_limit)
-        e = pp.gear_ratio * (rate_ref - x[6])
-        v = k_p * e + x[8]
+        rate_ref = min(max(k_beta * (ref - x[self._i_pitch]), -pp.pitch_rate_limit), pp.pitch_rate_limit)
+        e = pp.gear_ratio * (rate_ref - x[self._i_rate])
+        v = k_p * e + x[self._nx]   # the position loop's integrator rides after the model's states
         v_sat = min(max(v, -pp.voltage_limit), pp.voltage_limit)
         return v_sat, k_i * e + (v_sat - v) / t_aw
 
@@ -216,7 +261,8 @@ class ModelPlant:
             wind = wind0 + (wind1 - wind0) * (j + 0.5) / self._steps
             if self.pitch_input == "angle":
                 v, dxi = self._voltage(x, command)
-                x = np.concatenate([np.array(self._f(x[:8], self._drive(x, v), wind)).ravel(), [x[8] + h * dxi]])
+                n = self._nx
+                x = np.concatenate([np.array(self._f(x[:n], self._drive(x, v), wind)).ravel(), [x[n] + h * dxi]])
             else:
                 x = np.array(self._f(x, self._drive(x, command), wind)).ravel()
         return x
@@ -224,22 +270,24 @@ class ModelPlant:
     def _drive(self, x: np.ndarray, v: float) -> float:
         """The armature voltage after the drive's voltage clip and current-limiting stage."""
         pp = self.control.turbine.pitch
-        R, emf, gain = pp.armature_resistance, pp.motor_constant * pp.gear_ratio * x[6], pp.armature_inductance / 1e-3
-        v_hi = R * x[5] + emf + gain * (pp.current_limit - x[5])
-        v_lo = R * x[5] + emf - gain * (pp.current_limit + x[5])
+        i, rate = x[self._i_cur], x[self._i_rate]
+        R, emf, gain = pp.armature_resistance, pp.motor_constant * pp.gear_ratio * rate, pp.armature_inductance / 1e-3
+        v_hi = R * i + emf + gain * (pp.current_limit - i)
+        v_lo = R * i + emf - gain * (pp.current_limit + i)
         lim = pp.voltage_limit
         return min(max(min(max(min(max(v, -lim), lim), v_lo), v_hi), -lim), lim)
 
     def full_state(self, x: np.ndarray, command: float, wind: float) -> np.ndarray:
         """The control model's states (the plant's own, less the position loop's integrator)."""
-        return np.asarray(x[:8], dtype=float).copy()
+        return np.asarray(x[:self._nx], dtype=float).copy()
 
     def sample(self, x: np.ndarray, command: float, wind: float) -> PlantSample:
         v = self._voltage(x, command)[0] if self.pitch_input == "angle" else command
-        y = np.array(self.control.output(x[:8], v, wind)).ravel()
         c = self.control
-        return PlantSample(power=float(y[0]), generator_speed=float(y[1]), rotor_speed=float(y[8]), pitch=float(x[7]),
-                           pitch_rate=float(x[6]), current=float(x[5]), current_max=abs(float(x[5])),
+        y = np.array(c.output(x[:self._nx], v, wind)).ravel()
+        return PlantSample(power=float(y[0]), generator_speed=float(y[1]), rotor_speed=float(y[c.output_index("rotor_speed")]),
+                           pitch=float(x[self._i_pitch]), pitch_rate=float(x[self._i_rate]), current=float(x[self._i_cur]),
+                           current_max=abs(float(x[self._i_cur])),
                            tower_top_acc=float(y[c.output_index("tower_top_acc")]),
                            tower_base_moment=float(y[c.output_index("tower_base_moment")]),
                            lss_torque=float(y[c.output_index("lss_torque")]), blade_root_moment=float("nan"), voltage=float(v))

@@ -6,8 +6,13 @@
   on it through the same section ports as on the flexible blade.
 - :func:`modal_tower_component`: the tower's first fore-aft bending mode of the full lumped
   beam (mode shape normalised to unit top deflection), the state being the top deflection.
+- :func:`edge_mode`: the modal parameters of the blade's first edgewise mode (clamped at the
+  root, at a rotor speed) and its inertial coupling with the rotor's rotation, for a collective
+  edge degree of freedom on the rigid rotor (the MPC's control model).
 """
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -24,6 +29,63 @@ def rigid_rotor_inertia(turbine: Turbine, sections: int | None = None) -> float:
     s = blade_structure(turbine.blade, sections)
     per_blade = float(np.sum(s.edge.mass * s.edge.radius**2) + np.sum(s.edge.rotary))
     return turbine.hub.inertia + turbine.turbine.n_blades * per_blade
+
+
+@dataclass(frozen=True)
+class EdgeMode:
+    """First edgewise mode of one blade, clamped at the root, shape scaled to unit tip deflection.
+
+    With the rotor's rotation psi and the modal coordinate q (tip edge deflection, m) the blade's
+    kinetic energy is 1/2 (J_b psi'^2 + 2 c psi' q' + m q'^2), J_b = sum m_i r_i^2 + sum J_i.
+
+    Attributes
+    ----------
+    frequency_hz : float
+        Clamped natural frequency at ``rotor_speed`` (centrifugal stiffening and spin softening).
+    modal_mass : float (kg); stiffness : float (N/m); damping : float (N s/m)
+        phi^T M phi, phi^T K phi, phi^T D phi.
+    coupling : float (kg m)
+        c = sum m_i r_i phi_w,i + sum J_i phi_theta,i: the mode's inertial coupling with rotation.
+    shape : (n,) array (-)
+        In-plane deflection of the section centres per unit tip deflection.
+    shape_full : (2n,) array
+        The shape on the beam's (w_1, theta_1, ...) degrees of freedom.
+    radius : (n,) array (m)
+        Radii of the section centres.
+    mass_matrix : (2n, 2n) array
+        The beam's lumped mass matrix (to project deflections onto the mode).
+    rotor_speed : float (rad/s)
+    """
+
+    frequency_hz: float
+    modal_mass: float
+    stiffness: float
+    damping: float
+    coupling: float
+    shape: np.ndarray
+    shape_full: np.ndarray
+    radius: np.ndarray
+    mass_matrix: np.ndarray
+    rotor_speed: float
+
+    def project(self, q_rel: np.ndarray) -> float:
+        """Modal coordinate (m of tip deflection) of nodal deflections ``q_rel`` (2n,), mass-weighted."""
+        return float(self.shape_full @ self.mass_matrix @ np.asarray(q_rel, dtype=float) / self.modal_mass)
+
+
+def edge_mode(turbine: Turbine, rotor_speed: float, sections: int | None = None) -> EdgeMode:
+    """The blade's first edgewise mode at ``rotor_speed`` (rad/s) as an :class:`EdgeMode`."""
+    s = blade_structure(turbine.blade, sections)
+    M, K, D = classical_matrices(s.edge, rotor_speed, spin_softening=True)
+    _, _, shapes = modes_from_matrices(M, K, D)
+    h_tip = 0.5 * s.params.length[-1]   # the tip beyond the last section centre (blade_component's tip output)
+    phi = shapes[:, 0] / (shapes[-2, 0] + h_tip * shapes[-1, 0])
+    m_q, k_q, d_q = phi @ M @ phi, phi @ K @ phi, phi @ D @ phi
+    mesh = s.edge
+    coupling = float(np.sum(mesh.mass * mesh.radius * phi[0::2]) + np.sum(mesh.rotary * phi[1::2]))
+    return EdgeMode(frequency_hz=float(np.sqrt(k_q / m_q) / (2 * np.pi)), modal_mass=float(m_q), stiffness=float(k_q),
+                    damping=float(d_q), coupling=coupling, shape=phi[0::2].copy(), shape_full=phi.copy(),
+                    radius=mesh.radius.copy(), mass_matrix=M, rotor_speed=float(rotor_speed))
 
 
 def rigid_rotor_component(turbine: Turbine, name: str = "rotor", sections: int | None = None) -> Component:
