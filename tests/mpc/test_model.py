@@ -7,7 +7,6 @@ from wecs_ocp.linear.linearize import linearize
 from wecs_ocp.linear.modal import modal_analysis
 from wecs_ocp.linear.trim import operating_point
 from wecs_ocp.model.drivetrain.testbench import torque_slip_curve
-from wecs_ocp.model.structure.reduced import modal_tower_component
 from wecs_ocp.model.turbine import build_model
 
 
@@ -47,7 +46,7 @@ def test_energy_rate_is_the_power_balance(cmodel):
     u, w = ca.SX.sym("u"), ca.SX.sym("w")
     rate = ca.Function("dE", [xs, u, w], [ca.mtimes(ca.jacobian(cmodel.energy(xs), xs), cmodel.ode(xs, u, w))])
     rng = np.random.default_rng(0)
-    scale = np.array([0.02, 0.02, 5e-3, 0.2, 0.2, 0.02, 0.02, 0.05, 0.1, 5.0, 0.05, 0.05])
+    scale = np.array([0.02, 0.02, 5e-3, 0.2, 0.2, 0.02, 0.02, 0.05, 0.1, 0.2, 0.2, 5.0, 0.05, 0.05])
     for _ in range(5):
         x = cmodel.nominal + scale * rng.standard_normal(cmodel.nx)
         v, wind = float(rng.uniform(-50, 50)), float(rng.uniform(13, 20))
@@ -57,25 +56,28 @@ def test_energy_rate_is_the_power_balance(cmodel):
         assert float(rate(x, v, wind)) == pytest.approx(balance, rel=1e-9, abs=1e-6 * abs(y[cmodel.output_index("aero_power")]))
 
 
-def test_tower_mode_frequency(turbine, cmodel):
-    """The linearised model has the modal tower's fore-aft frequency (aero damping shifts it little)."""
-    x, v = cmodel.steady_state(16.0, power=750e3)
-    freqs = np.abs(np.linalg.eigvals(_jacobian(cmodel, x, v, 16.0)).imag) / (2 * np.pi)
-    f_t = cmodel.params["tower_frequency_hz"]
-    assert np.min(np.abs(freqs - f_t)) < 0.02 * f_t
-    top = turbine.nacelle.mass + turbine.hub.mass + 3 * turbine.blade.total_mass
-    assert modal_tower_component(turbine, top, turbine.nacelle.tilt_inertia).meta["frequency_hz"] == pytest.approx(f_t)
-
-
-def test_edge_drivetrain_mode_is_the_dq_plants(turbine, cmodel):
-    """The collective edge / drivetrain / rotor-flux mode: within 2 % of the dq plant's named "1st edge"
-    (linearised, 164 states) at 16 m/s, and its damping within a factor 1.5."""
+@pytest.fixture(scope="module")
+def dq_modes(turbine):
+    """The dq plant linearised at 16 m/s (164 states) and its named modes."""
     op = operating_point(build_model(turbine, "dq"), 16.0)
     sys = linearize(op)
-    ref = next(m for m in modal_analysis(sys, list(sys.state_labels)).modes if m.name == "1st edge")
+    return op, {m.name: m for m in modal_analysis(sys, list(sys.state_labels)).modes}
+
+
+def _nearest(cmodel, op, f_ref):
     x, v = cmodel.steady_state(16.0, pitch=op.pitch)
     ev = np.linalg.eigvals(_jacobian(cmodel, x, v, 16.0))
     ev = ev[ev.imag > 0]
-    lam = ev[np.argmin(np.abs(np.abs(ev) / (2 * np.pi) - ref.frequency_hz))]
+    return ev[np.argmin(np.abs(np.abs(ev) / (2 * np.pi) - f_ref))]
+
+
+@pytest.mark.parametrize("name", ["1st edge", "1st flap", "1st tower fore-aft"])
+def test_coupled_modes_are_the_dq_plants(cmodel, dq_modes, name):
+    """The collective edge / drivetrain / rotor-flux mode (0.39 Hz) and the coupled collective flap
+    and tower fore-aft modes (0.80, 1.05 Hz): within 2 % of the dq plant's named modes (linearised,
+    164 states) at 16 m/s, their damping within a factor 1.5."""
+    op, modes = dq_modes
+    ref = modes[name]
+    lam = _nearest(cmodel, op, ref.frequency_hz)
     assert abs(lam) / (2 * np.pi) == pytest.approx(ref.frequency_hz, rel=0.02)
     assert -lam.real / abs(lam) == pytest.approx(ref.damping_ratio, rel=0.5)

@@ -29,7 +29,7 @@ from ..model.turbine import build_model
 from ..parameters import Turbine
 from ..wind import WindSeries
 from .baseline import GainScheduledPi, PiSettings, power_resonance
-from .estimator import ExtendedKalmanFilter
+from .estimator import EkfSettings, ExtendedKalmanFilter
 from .model import MEASUREMENTS, ControlModel, control_model
 from .nmpc import MpcSolveError, MpcStep, NmpcController, NmpcSettings
 from .plant import ModelPlant, PlantSample, SampledPlant
@@ -54,7 +54,7 @@ class ClosedLoopSettings:
     pi_notch : bool
         Give the PI the notch of :func:`~.baseline.power_resonance` on the full plant (at the run's
         mean wind) unless ``pi.notch_frequency`` is set; the control-model plant has no notch.
-    nmpc : NmpcSettings; pi : PiSettings
+    nmpc : NmpcSettings; pi : PiSettings; ekf : EkfSettings
     """
 
     plant: str = "dq"
@@ -63,6 +63,7 @@ class ClosedLoopSettings:
     pi_notch: bool = True
     nmpc: NmpcSettings = field(default_factory=NmpcSettings)
     pi: PiSettings = field(default_factory=PiSettings)
+    ekf: EkfSettings = field(default_factory=EkfSettings)
 
     def __post_init__(self) -> None:
         for label, value, allowed in (("plant", self.plant, ("dq", "paper", "model")),
@@ -154,7 +155,7 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries, t_end: float, controller
         mpc = nmpc or NmpcController(cm, s.nmpc)
         mpc.reset()
         mpc._u_prev = command
-        ekf = ExtendedKalmanFilter(cm, Ts, plant.full_state(x, command, float(v[0])), float(v[0])) \
+        ekf = ExtendedKalmanFilter(cm, Ts, plant.full_state(x, command, float(v[0])), float(v[0]), s.ekf) \
             if s.estimator == "ekf" else None
         N = mpc.settings.horizon_steps
     else:

@@ -1,6 +1,6 @@
 """Extended Kalman filter on the control model, with the rotor-effective wind speed as a state.
 
-Augmented state z = (x, V): the twelve states of :mod:`.model` and the rotor-effective wind V,
+Augmented state z = (x, V): the fourteen states of :mod:`.model` and the rotor-effective wind V,
 a random walk. Prediction over one sample with the held voltage: x+ = F(x, u, V) (RK4 with
 ten steps), V+ = V; covariance P+ = A P A^T + Q with A = dF/dz (exact, CasADi). Update with
 the measurements of :data:`~.model.MEASUREMENTS` (generator speed, pitch, motor current,
@@ -28,24 +28,29 @@ class EkfSettings:
 
     Attributes
     ----------
-    process_std : (12,) tuple
+    process_std : (14,) tuple
         Process noise of the model states per sample.
     wind_std : float (m/s)
         Random-walk step of the wind per sample (default 0.02 m/s). The filter's wind absorbs
-        every power error of the control model, including the plant's 0.39 Hz edge-drivetrain
-        resonance that the rigid model does not have (docs/mpc.md); with a fast wind (0.1 m/s
-        per sample) the estimate followed that resonance and the MPC fed it back: 14 m/s, 30 s,
-        seed 1, dq plant: power RMS error 165 kW, pitch travel 91 deg, tower-base DEL 2.5 MN m;
-        with 0.02 m/s: 124 kW, 33 deg, 0.91 MN m (full-state feedback with the true wind:
-        77 kW, 56 deg, 1.8 MN m).
+        every power error of the control model. Session 2, with the rigid control model (no
+        0.39 Hz edge-drivetrain resonance): at 0.1 m/s per sample the estimate followed that
+        resonance and the MPC fed it back (14 m/s, 30 s, seed 1, dq plant: power RMS error
+        165 kW against 124 kW at 0.02 m/s). With the flexible model, 0.04 m/s gave the same
+        power error as 0.02 m/s (110 kW) with more pitch travel (68 against 58 deg).
     measurement_std : (5,) tuple
         Generator speed (rad/s), pitch (rad), current (A), tower-top acceleration (m/s^2), power (W).
+        The power's 1e5 W is not sensor noise: the dq plant's electrical power carries content
+        above 5 Hz that the control model does not (the stator flux and the high edge/drivetrain
+        modes; 99 % of the one-sample prediction error of the MPC's model, 14 m/s, and 42 % of
+        the power's variance as sampled at 20 Hz); with 3e4 W the filter fitted it and its wind
+        estimate jumped (14 m/s, seed 1, 30 s: power RMS error 115 kW, pitch travel 68 deg, tower
+        DEL 2.06 MN m; with 1e5 W: 110 kW, 58 deg, 1.75 MN m).
     rk4_steps : int
     """
 
-    process_std: tuple[float, ...] = (1e-3, 1e-3, 1e-5, 1e-3, 1e-3, 1e-4, 1e-4, 1e-4, 1e-3, 0.5, 1e-3, 1e-4)
+    process_std: tuple[float, ...] = (1e-3, 1e-3, 1e-5, 1e-3, 1e-3, 1e-4, 1e-4, 1e-4, 1e-3, 1e-3, 1e-3, 0.5, 1e-3, 1e-4)
     wind_std: float = 0.02
-    measurement_std: tuple[float, ...] = (0.05, 1e-3, 0.5, 0.02, 3e4)
+    measurement_std: tuple[float, ...] = (0.05, 1e-3, 0.5, 0.02, 1e5)
     rk4_steps: int = 10
 
     def __post_init__(self) -> None:
@@ -64,7 +69,7 @@ class ExtendedKalmanFilter:
     ----------
     model : ControlModel
     sample_time : float (s)
-    x0 : (12,) array; wind0 : float (m/s)
+    x0 : (14,) array; wind0 : float (m/s)
         Initial estimate.
     settings : EkfSettings, optional
     """

@@ -31,7 +31,7 @@ this model keeps its structure and replaces three parts, each for a measured rea
 And it adds one part the ``control`` preset does not have:
 
 - **collective edge mode**: the rigid rotor carries the blades' first edgewise mode
-  (:func:`~wecs_ocp.model.structure.reduced.edge_mode`, clamped at the root, at the synchronous
+  (:func:`~wecs_ocp.model.structure.reduced.blade_mode`, clamped at the root, at the synchronous
   rotor speed), one collective modal coordinate q (tip edge deflection, m) coupled with the
   rotation psi through the mass matrix::
 
@@ -46,18 +46,28 @@ And it adds one part the ``control`` preset does not have:
   section forces. The soft blades of the paper's Table A1 put this mode, with the drivetrain,
   at 0.39 Hz in the ``dq`` plant, where it dominates the pitch-to-power response (21 times its
   steady gain at 16 m/s, ``docs/mpc.md``); the rigid rotor put the drivetrain mode at 1.34 Hz.
+- **collective flap mode**: in the same way the blades' first flapwise mode rides on the tower
+  top's fore-aft translation x_t (mass matrix [[m_t, B c_f], [B c_f, B m_f]], c_f = sum m_i phi_i;
+  the tower's modal mass m_t already holds the blades' mass), loaded by rho_f T with
+  rho_f = sum fa_i phi_i / sum fa_i from the BEM's axial section forces, and the inflow is
+  wind - v_t - rho_f q_f'. With the soft blades the dq plant's collective flap and tower modes
+  are coupled at 0.80 and 1.05 Hz; without it the pitch-to-power phase above the 0.39 Hz
+  resonance lagged the plant's by 20-75 deg at 0.45-0.7 Hz and the MPC, which acts on that
+  resonance, went into a 0.45 Hz limit cycle against the dq plant.
 
 States (SI): ``omega_r`` hub (rigid-rotor) speed, ``omega_g`` generator-side speed referred to
 the rotor side (generator speed / gear ratio), ``theta`` main-shaft twist, ``edge_q``,
 ``edge_v`` the collective edge mode's tip deflection (m, in the direction of rotation) and its
-rate, ``x_t``, ``v_t`` tower-top fore-aft deflection and velocity (the first mode of the lumped
-tower, :func:`~wecs_ocp.model.structure.reduced.modal_tower_component`), ``current`` (A, each
+rate, ``psi_dr``, ``psi_qr`` the generator's rotor fluxes (Wb, synchronous frame), ``x_t``, ``v_t``
+tower-top fore-aft deflection and velocity (the first mode of the lumped tower,
+:func:`~wecs_ocp.model.structure.reduced.modal_tower_component`), ``flap_q``, ``flap_v`` the
+collective flap mode's tip deflection (m, downwind) and its rate, ``current`` (A, each
 motor), ``pitch_rate`` (rad/s) and ``pitch`` (rad) of the collective servo
 (:func:`~wecs_ocp.model.pitch.pitch_servo`'s equations without its voltage and current clips: the
 MPC keeps inside them). Input: the motor voltage (V). Parameter: the rotor-effective wind speed
-(m/s); the inflow is wind minus the tower-top velocity.
+(m/s); the inflow is wind minus the load-weighted downwind velocity of the blades.
 
-Energy: :meth:`ControlModel.energy` is the stored energy (kinetic, edge and shaft strain, tower);
+Energy: :meth:`ControlModel.energy` is the stored energy (kinetic, blade, shaft and tower strain);
 its rate equals the aerodynamic power less the dissipation and the generator's air-gap power
 (test ``tests/mpc/test_model.py``).
 """
@@ -72,15 +82,15 @@ from ..errors import ParameterError, TrimError
 from ..model.drivetrain.gearbox import equivalent_lss_stiffness, lumped_inertia
 from ..model.drivetrain.generator import synchronous_speed
 from ..model.pitch import pitch_servo
-from ..model.structure.reduced import EdgeMode, edge_mode, modal_tower_component, rigid_rotor_inertia
+from ..model.structure.reduced import BladeMode, blade_mode, modal_tower_component, rigid_rotor_inertia
 from ..parameters import Turbine, with_changes
 from .surface import AeroSurface, aero_surface, quasi_static_solver
 
-STATES = ("omega_r", "omega_g", "theta", "edge_q", "edge_v", "psi_dr", "psi_qr", "x_t", "v_t", "current", "pitch_rate",
-          "pitch")
-STATE_UNITS = ("rad/s", "rad/s", "rad", "m", "m/s", "Wb", "Wb", "m", "m/s", "A", "rad/s", "rad")
+STATES = ("omega_r", "omega_g", "theta", "edge_q", "edge_v", "psi_dr", "psi_qr", "x_t", "v_t", "flap_q", "flap_v",
+          "current", "pitch_rate", "pitch")
+STATE_UNITS = ("rad/s", "rad/s", "rad", "m", "m/s", "Wb", "Wb", "m", "m/s", "m", "m/s", "A", "rad/s", "rad")
 #: typical deviations of the states from :attr:`ControlModel.nominal` (SI), the NMPC's scaling
-STATE_SCALE = (0.01, 0.01, 4e-3, 0.3, 0.3, 0.03, 0.03, 0.1, 0.1, 10.0, 0.1, 0.3)
+STATE_SCALE = (0.01, 0.01, 4e-3, 0.3, 0.3, 0.03, 0.03, 0.1, 0.1, 0.3, 0.3, 10.0, 0.1, 0.3)
 OUTPUTS = ("power", "generator_speed", "tower_top_acc", "tower_base_moment", "lss_torque", "current", "pitch",
            "pitch_rate", "rotor_speed", "aero_torque", "thrust", "tsr", "aero_power", "dissipation", "airgap_power",
            "servo_power")
@@ -107,7 +117,7 @@ class ControlModel:
     params : dict
         Inertias, stiffnesses, limits (SI), for documentation and the baseline.
     nominal : (12,) array
-        The steady state at rated power and :data:`EDGE_LOAD_WIND` (the NMPC's scaling offset).
+        The steady state at rated power and :data:`LOAD_SHAPE_WIND` (the NMPC's scaling offset).
     """
 
     turbine: Turbine
@@ -151,7 +161,7 @@ class ControlModel:
 
         Returns
         -------
-        x : (10,) array
+        x : (14,) array
             The state.
         voltage : float (V)
             The motor voltage that holds the pitch (R i).
@@ -164,18 +174,18 @@ class ControlModel:
         if (pitch is None) == (power is None):
             raise ParameterError("steady_state: give exactly one of pitch or power")
         p = self.params
-        z = ca.SX.sym("z", 8)   # omega_r (= omega_g), theta, edge_q, psi_dr, psi_qr, x_t, current, pitch
-        beta = z[7] if power is not None else ca.SX(pitch)
-        x = ca.vertcat(z[0], z[0], z[1], z[2], 0, z[3], z[4], z[5], 0, z[6], 0, beta)
-        v = p["armature_resistance"] * z[6]
+        z = ca.SX.sym("z", 9)   # omega_r (= omega_g), theta, edge_q, psi_dr, psi_qr, x_t, flap_q, current, pitch
+        beta = z[8] if power is not None else ca.SX(pitch)
+        x = ca.vertcat(z[0], z[0], z[1], z[2], 0, z[3], z[4], z[5], 0, z[6], 0, z[7], 0, beta)
+        v = p["armature_resistance"] * z[7]
         f = self.ode(x, v, wind)
-        eqs = [f[self.index(n)] for n in ("omega_r", "omega_g", "edge_v", "psi_dr", "psi_qr", "v_t", "pitch_rate")]
-        eqs.append((self.output(x, v, wind)[0] - power) / 1e5 if power is not None else z[7] - pitch)
+        eqs = [f[self.index(n)] for n in ("omega_r", "omega_g", "edge_v", "psi_dr", "psi_qr", "v_t", "flap_v", "pitch_rate")]
+        eqs.append((self.output(x, v, wind)[0] - power) / 1e5 if power is not None else z[8] - pitch)
         res = ca.Function("res", [z], [ca.vertcat(*eqs)])
         solver = ca.rootfinder("trim", "newton", res, {"error_on_fail": False, "max_iter": 50, "abstol": 1e-9})
         psi0 = (self.nominal[[self.index("psi_dr"), self.index("psi_qr")]] if self.nominal is not None
                 else _rotor_flux_guess(self.turbine))
-        guess = np.array([p["omega_sync"], 1e5 / p["K_ms"], 0.0, *psi0, 0.05, 0.0,
+        guess = np.array([p["omega_sync"], 1e5 / p["K_ms"], 0.0, *psi0, 0.05, 0.0, 0.0,
                           np.radians(5.0) if pitch is None else pitch])
         zs = np.array(solver(guess)).ravel()
         r = np.array(res(zs)).ravel()
@@ -183,8 +193,8 @@ class ControlModel:
             raise TrimError(f"control model: no equilibrium at {wind} m/s "
                             + (f"and pitch {np.degrees(pitch):.2f} deg" if pitch is not None else f"and {power / 1e3:.0f} kW")
                             + f" (residual {np.max(np.abs(r)):.3g}); for power, the wind may be below rated")
-        xs = np.array([zs[0], zs[0], zs[1], zs[2], 0.0, zs[3], zs[4], zs[5], 0.0, zs[6], 0.0, zs[7]])
-        return xs, float(p["armature_resistance"] * zs[6])
+        xs = np.array([zs[0], zs[0], zs[1], zs[2], 0.0, zs[3], zs[4], zs[5], 0.0, zs[6], 0.0, zs[7], 0.0, zs[8]])
+        return xs, float(p["armature_resistance"] * zs[7])
 
 
 _SURFACES: dict[str, AeroSurface] = {}
@@ -224,14 +234,15 @@ def control_model(turbine: Turbine, surface: AeroSurface | None = None) -> Contr
     pp = turbine.pitch
     J_p, B_p = float(servo.meta["inertia"]), float(servo.meta["friction"])
 
-    edge = edge_mode(turbine, w_s / ratio)
-    rho_e = _edge_load_ratio(turbine, surf, edge)
+    edge, flap = (blade_mode(turbine, family, w_s / ratio) for family in ("edge", "flap"))
+    rho_e, rho_f = _load_shape_ratios(turbine, surf, edge, flap)
     M_rot = np.array([[J_r, B * edge.coupling], [B * edge.coupling, B * edge.modal_mass]])
-    M_inv = np.linalg.inv(M_rot)
+    m_t, k_t, d_t = (float(tower.meta[k]) for k in ("modal_mass", "modal_stiffness", "modal_damping"))
+    M_fa = np.array([[m_t, B * flap.coupling], [B * flap.coupling, B * flap.modal_mass]])
 
     x, u, wind = ca.SX.sym("x", len(STATES)), ca.SX.sym("u"), ca.SX.sym("wind")
-    w_r, w_g, theta, q_e, v_e, psi_dr, psi_qr, x_t, v_t, cur, rate, beta = (x[i] for i in range(len(STATES)))
-    v_rel = wind - v_t
+    w_r, w_g, theta, q_e, v_e, psi_dr, psi_qr, x_t, v_t, q_f, v_f, cur, rate, beta = (x[i] for i in range(len(STATES)))
+    v_rel = wind - v_t - rho_f * v_f    # the load-weighted downwind speed of the blade sections
     w_aero = w_r + rho_e * v_e           # the load-weighted speed of the blade sections over their radius
     lam = w_aero * R / v_rel
     cp, ct, cm = surf.casadi()(lam, beta)
@@ -240,35 +251,42 @@ def control_model(turbine: Turbine, surface: AeroSurface | None = None) -> Contr
     shaft = K * theta + D * (w_r - w_g)
     gen = _generator_without_stator_transients(turbine, ca.vertcat(psi_dr, psi_qr), ratio * w_g)
     t_gen = -gen["torque"] * ratio     # gen["torque"] is ON the generator rotor, positive with rotation
-    tower_ode = ca.substitute(tower.ode, ca.vertcat(tower.x, tower.u), ca.vertcat(x_t, v_t, thrust))
-    tower_y = ca.substitute(tower.y, ca.vertcat(tower.x, tower.u), ca.vertcat(x_t, v_t, thrust))
+    k_f, d_f = B * flap.stiffness, B * flap.damping
+    fa_acc = ca.mtimes(ca.DM(np.linalg.inv(M_fa)), ca.vertcat(thrust - k_t * x_t - d_t * v_t, rho_f * thrust - k_f * q_f - d_f * v_f))
+    # the tower base moment by force summation (modal_tower_component's) with the top force less
+    # the blades' flapwise inertia forces (their rigid translation is in the tower's modal mass)
+    top_force = thrust - B * flap.coupling * fa_acc[1]
+    base_moment = -(top_force * float(tower.meta["height"]) - float(tower.meta["base_moment_inertia"]) * fa_acc[0])
     emf = pp.motor_constant * pp.gear_ratio * rate
     k_e, d_e = B * edge.stiffness, B * edge.damping
-    rotor_acc = ca.mtimes(ca.DM(M_inv), ca.vertcat(q_aero - shaft - D_r * w_r, rho_e * q_aero - k_e * q_e - d_e * v_e))
+    rotor_acc = ca.mtimes(ca.DM(np.linalg.inv(M_rot)), ca.vertcat(q_aero - shaft - D_r * w_r, rho_e * q_aero - k_e * q_e - d_e * v_e))
     ode = ca.vertcat(rotor_acc[0],
                      (shaft - t_gen) / J_g,
                      w_r - w_g,
                      v_e,
                      rotor_acc[1],
                      gen["flux_rate"],
-                     tower_ode,
+                     v_t,
+                     fa_acc[0],
+                     v_f,
+                     fa_acc[1],
                      (u - pp.armature_resistance * cur - emf) / pp.armature_inductance,
                      (B * pp.gear_ratio * pp.motor_constant * cur - B_p * rate + B * moment) / J_p,
                      rate)
-    tower_diss = ca.substitute(tower.dissipation, tower.x, ca.vertcat(x_t, v_t))
-    aero_power = q_aero * w_aero + thrust * v_t + B * moment * rate
-    dissipation = (D_r * w_r**2 + d_e * v_e**2 + D * (w_r - w_g) ** 2 + tower_diss
+    aero_power = q_aero * w_aero + thrust * (v_t + rho_f * v_f) + B * moment * rate
+    dissipation = (D_r * w_r**2 + d_e * v_e**2 + D * (w_r - w_g) ** 2 + d_t * v_t**2 + d_f * v_f**2
                    + B * pp.armature_resistance * cur**2 + B_p * rate**2)
-    y = ca.vertcat(gen["power"], ratio * w_g, tower_y[tower.index("y", "top_fa.acceleration")],
-                   tower_y[tower.index("y", "base_fa.moment")], shaft, cur, beta, rate, w_r, q_aero, thrust, lam,
+    y = ca.vertcat(gen["power"], ratio * w_g, fa_acc[0], base_moment, shaft, cur, beta, rate, w_r, q_aero, thrust, lam,
                    aero_power, dissipation, t_gen * w_g, B * u * cur)
-    speeds = ca.vertcat(w_r, v_e)
+    speeds, fa_speeds = ca.vertcat(w_r, v_e), ca.vertcat(v_t, v_f)
     energy = (0.5 * ca.mtimes([speeds.T, ca.DM(M_rot), speeds]) + 0.5 * k_e * q_e**2 + 0.5 * J_g * w_g**2
-              + 0.5 * K * theta**2 + ca.substitute(tower.energy, tower.x, ca.vertcat(x_t, v_t))
+              + 0.5 * K * theta**2 + 0.5 * ca.mtimes([fa_speeds.T, ca.DM(M_fa), fa_speeds]) + 0.5 * k_t * x_t**2
+              + 0.5 * k_f * q_f**2
               + 0.5 * J_p * rate**2 + 0.5 * B * pp.armature_inductance * cur**2)
     params = {"J_rotor": J_r, "J_generator_side": J_g, "K_ms": K, "D_ms": D, "omega_sync": w_s / ratio,
               "edge_frequency_hz": edge.frequency_hz, "edge_modal_mass": edge.modal_mass,
-              "edge_coupling": edge.coupling, "edge_load_ratio": rho_e,
+              "edge_coupling": edge.coupling, "edge_load_ratio": rho_e, "flap_frequency_hz": flap.frequency_hz,
+              "flap_modal_mass": flap.modal_mass, "flap_coupling": flap.coupling, "flap_load_ratio": rho_f,
               "modal_mass": float(tower.meta["modal_mass"]), "tower_frequency_hz": float(tower.meta["frequency_hz"]),
               "pitch_inertia": J_p, "pitch_friction": B_p, "armature_resistance": pp.armature_resistance,
               "voltage_limit": pp.voltage_limit, "current_limit": pp.current_limit, "pitch_min": pp.pitch_min,
@@ -278,27 +296,29 @@ def control_model(turbine: Turbine, surface: AeroSurface | None = None) -> Contr
                          ode=ca.Function("control_ode", [x, u, wind], [ode], ["x", "u", "wind"], ["xdot"]),
                          output=ca.Function("control_y", [x, u, wind], [y], ["x", "u", "wind"], ["y"]),
                          energy=ca.Function("control_energy", [x], [energy], ["x"], ["energy"]), params=params)
-    return replace(model, nominal=model.steady_state(EDGE_LOAD_WIND, power=model.params["rated_power"])[0])
+    return replace(model, nominal=model.steady_state(LOAD_SHAPE_WIND, power=model.params["rated_power"])[0])
 
 
-#: wind speed (m/s) of the section load shape that sets the edge mode's aerodynamic coupling
-EDGE_LOAD_WIND = 16.0
+#: wind speed (m/s) of the section load shapes that set the blade modes' aerodynamic coupling
+LOAD_SHAPE_WIND = 16.0
 
 
-def _edge_load_ratio(turbine: Turbine, surf: AeroSurface, edge: EdgeMode) -> float:
-    """rho_e = sum f_i phi_i / sum f_i r_i with the BEM's tangential section forces at
-    :data:`EDGE_LOAD_WIND` and the pitch of rated power (quasi-static torsion included)."""
-    omega, wind = surf.omega_ref, EDGE_LOAD_WIND
+def _load_shape_ratios(turbine: Turbine, surf: AeroSurface, edge: BladeMode, flap: BladeMode) -> tuple[float, float]:
+    """rho_e = sum ft_i phi_e,i / sum ft_i r_i and rho_f = sum fa_i phi_f,i / sum fa_i with the BEM's
+    tangential and axial section forces at :data:`LOAD_SHAPE_WIND` and the pitch of rated power
+    (quasi-static torsion included)."""
+    omega, wind = surf.omega_ref, LOAD_SHAPE_WIND
     aero_rated = turbine.turbine.rated_power / 0.965   # the electrical efficiency near rated (NmpcController)
     pitches = np.radians(np.arange(0.0, 28.01, 0.25))
     power = np.array([surf.loads(wind, omega, b)["power"] for b in pitches])
     beyond = np.flatnonzero(power < aero_rated)
     if len(beyond) == 0 or beyond[0] == 0:
-        raise TrimError(f"control model: no pitch gives rated power at {wind} m/s for the edge mode's load shape")
+        raise TrimError(f"control model: no pitch gives rated power at {wind} m/s for the blade modes' load shapes")
     k = beyond[0]   # rated power lies between pitches k-1 and k
     pitch = float(pitches[k - 1] + (pitches[k] - pitches[k - 1]) * (power[k - 1] - aero_rated) / (power[k - 1] - power[k]))
-    f_t = np.array(quasi_static_solver(turbine)([wind, omega, pitch], np.zeros(turbine.blade.n_sections))[5]).ravel()
-    return float(f_t @ edge.shape / (f_t @ edge.radius))
+    out = quasi_static_solver(turbine)([wind, omega, pitch], np.zeros(turbine.blade.n_sections))
+    f_t, f_a = (np.array(out[i]).ravel() for i in (5, 6))
+    return float(f_t @ edge.shape / (f_t @ edge.radius)), float(f_a @ flap.shape / np.sum(f_a))
 
 
 def _generator_without_stator_transients(turbine: Turbine, psi_r: ca.SX, omega_m: ca.SX) -> dict[str, ca.SX]:

@@ -347,11 +347,11 @@ class NmpcController:
                        success=False, iterations=0, solve_time=0.0, cost=float("nan"), fallback=True)
 
     def step(self, x_est: np.ndarray, preview: np.ndarray | float) -> MpcStep:
-        """Solve for the voltage plan from the estimate ``x_est`` (12,) and the wind ``preview``.
+        """Solve for the voltage plan from the estimate ``x_est`` (14,) and the wind ``preview``.
 
         Parameters
         ----------
-        x_est : (12,) array
+        x_est : (14,) array
             State estimate (SI, :data:`~.model.STATES`).
         preview : float or (N,) array (m/s)
             Wind over the horizon; a number is held over the horizon (persistence).

@@ -25,7 +25,7 @@ from ..model.drivetrain.gearbox import equivalent_lss_stiffness
 from ..model.drivetrain.generator import synchronous_speed
 from ..model.structure.beam import relative_displacement_map
 from ..model.structure.blade import blade_structure
-from ..model.structure.reduced import edge_mode
+from ..model.structure.reduced import blade_mode
 from .model import ControlModel
 
 #: the roles the closed loop records from the plant (TurbineModel.signals keys)
@@ -186,10 +186,11 @@ def _full_state_map(model: TurbineModel, xs: ca.MX, us: ca.MX, y_all: ca.MX) -> 
     """The control model's states (:data:`~.model.STATES`) as a Function of the plant's (x, u).
 
     Rotor and generator-side speeds, the drivetrain's twist as the shaft torque over the
-    equivalent stiffness, the collective edge mode as the blades' mean projection of their
-    edgewise deflections and velocities relative to the rigid rotation onto the first edge mode
-    (mass-weighted, :meth:`~wecs_ocp.model.structure.reduced.EdgeMode.project`), the generator's
-    rotor fluxes, the tower top and the blades' mean servo states. None without dq rotor fluxes.
+    equivalent stiffness, the collective edge (flap) mode as the blades' mean projection of their
+    edgewise (flapwise) deflections and velocities relative to the rigid rotation (the tower top's
+    translation; the top's tilt is left out) onto the first mode (mass-weighted,
+    :meth:`~wecs_ocp.model.structure.reduced.BladeMode.project`), the generator's rotor fluxes,
+    the tower top and the blades' mean servo states. None without dq rotor fluxes.
     """
     dae, sig, t = model.dae, model.signals, model.turbine
     names = dae.state_names
@@ -197,25 +198,29 @@ def _full_state_map(model: TurbineModel, xs: ca.MX, us: ca.MX, y_all: ca.MX) -> 
         return None
     ratio = t.gearbox.ratio
     rotor_speed = y_all[dae.index("y", sig["rotor_speed"])]
-    mode = edge_mode(t, synchronous_speed(t) / ratio)
-    mesh = blade_structure(t.blade).edge
-    A = relative_displacement_map(mesh)
-    rigid = np.ravel(np.column_stack([mesh.radius, np.ones(mesh.n)]))   # (r_i, 1) per unit rotor speed
-    edge_q, edge_v = [], []
-    for b in range(1, model.n_blades + 1):
-        d = ca.vertcat(*[xs[names.index(f"blade{b}.edge.{k}{i}")] for i in range(1, mesh.n + 1) for k in ("d", "phi")])
-        vel = ca.vertcat(*[xs[names.index(f"blade{b}.edge.{k}{i}")] for i in range(1, mesh.n + 1) for k in ("v", "w")])
+    top_speed = y_all[dae.index("y", "tower.top_fa.v")]
+    structure = blade_structure(t.blade)
+    modal = {}
+    for family, rigid_speed, rigid_shape in (("edge", rotor_speed, np.column_stack([structure.edge.radius, np.ones(structure.n)])),
+                                             ("flap", top_speed, np.column_stack([np.ones(structure.n), np.zeros(structure.n)]))):
+        mode = blade_mode(t, family, synchronous_speed(t) / ratio)
+        mesh = getattr(structure, family)
+        A = ca.DM(relative_displacement_map(mesh))
         weights = ca.DM(mode.shape_full @ mode.mass_matrix / mode.modal_mass).T
-        edge_q.append(ca.mtimes(weights, ca.mtimes(ca.DM(A), d)))
-        edge_v.append(ca.mtimes(weights, vel - rotor_speed * ca.DM(rigid)))
+        qs, vs = [], []
+        for b in range(1, model.n_blades + 1):
+            d = ca.vertcat(*[xs[names.index(f"blade{b}.{family}.{k}{i}")] for i in range(1, mesh.n + 1) for k in ("d", "phi")])
+            vel = ca.vertcat(*[xs[names.index(f"blade{b}.{family}.{k}{i}")] for i in range(1, mesh.n + 1) for k in ("v", "w")])
+            qs.append(ca.mtimes(weights, ca.mtimes(A, d)))
+            vs.append(ca.mtimes(weights, vel - rigid_speed * ca.DM(np.ravel(rigid_shape))))
+        modal[family] = (sum(qs) / len(qs), sum(vs) / len(vs))
     blades = range(1, model.n_blades + 1) if not model.collective else [1]
     pitch_states = [[names.index(f"{sig[f'pitch{b}'].split('.')[0]}.{k}") for b in blades]
                     for k in ("current", "pitch_rate", "pitch")]
     full = ca.vertcat(rotor_speed, y_all[dae.index("y", sig["generator_speed"])] / ratio,
                       y_all[dae.index("y", sig["lss_torque"])] / equivalent_lss_stiffness(t),
-                      sum(edge_q) / len(edge_q), sum(edge_v) / len(edge_v),
-                      xs[names.index("generator.psi_dr")], xs[names.index("generator.psi_qr")],
-                      y_all[dae.index("y", sig["tower_top_fa"])], y_all[dae.index("y", "tower.top_fa.v")],
+                      *modal["edge"], xs[names.index("generator.psi_dr")], xs[names.index("generator.psi_qr")],
+                      y_all[dae.index("y", sig["tower_top_fa"])], top_speed, *modal["flap"],
                       *[sum(xs[i] for i in idx) / len(idx) for idx in pitch_states])
     return ca.Function("full_state", [xs, us], [full])
 

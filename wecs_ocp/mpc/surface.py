@@ -124,7 +124,7 @@ def quasi_static_solver(turbine: Turbine, *, elastic: bool = True, polar: Polar 
     ca.Function
         ``rotor([wind (m/s), omega (rad/s), pitch (rad)], phi_guess (rad, (n,))) -> (torque (N m),
         thrust (N), pitch_moment (N m, one blade), phi (rad, (n,)), residual (N m), f_tangential
-        (N, (n,), one blade's section forces in the direction of rotation))``.
+        (N, (n,), one blade's section forces in the direction of rotation), f_axial (N, (n,), downwind))``.
     """
     blade = turbine.blade
     n, B, rho = blade.n_sections, turbine.turbine.n_blades, turbine.environment.air_density
@@ -147,9 +147,9 @@ def quasi_static_solver(turbine: Turbine, *, elastic: bool = True, polar: Polar 
     out = loads(tw)
     resid = ca.mmax(ca.fabs(ca.mtimes(ca.DM(K), tw) - out[2])) if elastic else ca.MX(0)
     return ca.Function("quasi_static_rotor", [par, guess],
-                       [B * ca.dot(out[1], r), B * ca.sum1(out[0]), ca.sum1(out[2]), tw, resid, out[1]],
+                       [B * ca.dot(out[1], r), B * ca.sum1(out[0]), ca.sum1(out[2]), tw, resid, out[1], out[0]],
                        ["wind_omega_pitch", "phi_guess"], ["torque", "thrust", "pitch_moment", "phi", "residual",
-                                                           "f_tangential"])
+                                                           "f_tangential", "f_axial"])
 
 
 
@@ -228,7 +228,7 @@ def _grid(solver: ca.Function, turbine: Turbine, lam: np.ndarray, beta: np.ndarr
         q = 0.5 * rho * area * wind**2
         guess = np.zeros(n)
         for j, bj in enumerate(beta):
-            torque, thrust, moment, phi, resid, _ = (np.array(v).ravel() for v in solver([wind, omega, bj], guess))
+            torque, thrust, moment, phi, resid, _, _ = (np.array(v).ravel() for v in solver([wind, omega, bj], guess))
             if not (np.all(np.isfinite(phi)) and float(resid[0]) < 1e-3 * max(1.0, abs(float(moment[0])))):
                 guess = np.zeros(n)
                 continue

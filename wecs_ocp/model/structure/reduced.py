@@ -6,9 +6,10 @@
   on it through the same section ports as on the flexible blade.
 - :func:`modal_tower_component`: the tower's first fore-aft bending mode of the full lumped
   beam (mode shape normalised to unit top deflection), the state being the top deflection.
-- :func:`edge_mode`: the modal parameters of the blade's first edgewise mode (clamped at the
-  root, at a rotor speed) and its inertial coupling with the rotor's rotation, for a collective
-  edge degree of freedom on the rigid rotor (the MPC's control model).
+- :func:`blade_mode`: the modal parameters of the blade's first flapwise or edgewise mode
+  (clamped at the root, at a rotor speed) and its inertial coupling with the rigid motion it
+  rides on (the tower top's fore-aft translation, the rotor's rotation), for collective blade
+  degrees of freedom (the MPC's control model).
 """
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ...errors import ParameterError
 from ...parameters import Turbine
 from ..component import Component, Port, Signal, make_component
 from .beam import classical_matrices, modes_from_matrices
@@ -32,11 +34,13 @@ def rigid_rotor_inertia(turbine: Turbine, sections: int | None = None) -> float:
 
 
 @dataclass(frozen=True)
-class EdgeMode:
-    """First edgewise mode of one blade, clamped at the root, shape scaled to unit tip deflection.
+class BladeMode:
+    """First flapwise or edgewise mode of one blade, clamped at the root, shape scaled to unit
+    tip deflection.
 
-    With the rotor's rotation psi and the modal coordinate q (tip edge deflection, m) the blade's
-    kinetic energy is 1/2 (J_b psi'^2 + 2 c psi' q' + m q'^2), J_b = sum m_i r_i^2 + sum J_i.
+    Edge: with the rotor's rotation psi and the modal coordinate q (tip edge deflection, m) the
+    blade's kinetic energy is 1/2 (J_b psi'^2 + 2 c psi' q' + m q'^2), J_b = sum m_i r_i^2 + sum J_i.
+    Flap: with the root's fore-aft translation x, 1/2 (m_b x'^2 + 2 c x' q' + m q'^2), m_b = sum m_i.
 
     Attributes
     ----------
@@ -44,8 +48,9 @@ class EdgeMode:
         Clamped natural frequency at ``rotor_speed`` (centrifugal stiffening and spin softening).
     modal_mass : float (kg); stiffness : float (N/m); damping : float (N s/m)
         phi^T M phi, phi^T K phi, phi^T D phi.
-    coupling : float (kg m)
-        c = sum m_i r_i phi_w,i + sum J_i phi_theta,i: the mode's inertial coupling with rotation.
+    coupling : float (kg m for edge, kg for flap)
+        Edge: c = sum m_i r_i phi_w,i + sum J_i phi_theta,i, the coupling with rotation; flap:
+        c = sum m_i phi_w,i, the coupling with the root's translation.
     shape : (n,) array (-)
         In-plane deflection of the section centres per unit tip deflection.
     shape_full : (2n,) array
@@ -55,6 +60,7 @@ class EdgeMode:
     mass_matrix : (2n, 2n) array
         The beam's lumped mass matrix (to project deflections onto the mode).
     rotor_speed : float (rad/s)
+    family : {"flap", "edge"}
     """
 
     frequency_hz: float
@@ -67,25 +73,32 @@ class EdgeMode:
     radius: np.ndarray
     mass_matrix: np.ndarray
     rotor_speed: float
+    family: str
 
     def project(self, q_rel: np.ndarray) -> float:
         """Modal coordinate (m of tip deflection) of nodal deflections ``q_rel`` (2n,), mass-weighted."""
         return float(self.shape_full @ self.mass_matrix @ np.asarray(q_rel, dtype=float) / self.modal_mass)
 
 
-def edge_mode(turbine: Turbine, rotor_speed: float, sections: int | None = None) -> EdgeMode:
-    """The blade's first edgewise mode at ``rotor_speed`` (rad/s) as an :class:`EdgeMode`."""
+def blade_mode(turbine: Turbine, family: str, rotor_speed: float, sections: int | None = None) -> BladeMode:
+    """The blade's first ``family`` ("flap" or "edge") mode at ``rotor_speed`` (rad/s) as a
+    :class:`BladeMode` (centrifugal stiffening; spin softening in the edgewise direction)."""
+    if family not in ("flap", "edge"):
+        raise ParameterError(f"blade_mode: family '{family}' is not known; expected 'flap' or 'edge'")
     s = blade_structure(turbine.blade, sections)
-    M, K, D = classical_matrices(s.edge, rotor_speed, spin_softening=True)
+    mesh = s.edge if family == "edge" else s.flap
+    M, K, D = classical_matrices(mesh, rotor_speed, spin_softening=family == "edge")
     _, _, shapes = modes_from_matrices(M, K, D)
     h_tip = 0.5 * s.params.length[-1]   # the tip beyond the last section centre (blade_component's tip output)
     phi = shapes[:, 0] / (shapes[-2, 0] + h_tip * shapes[-1, 0])
     m_q, k_q, d_q = phi @ M @ phi, phi @ K @ phi, phi @ D @ phi
-    mesh = s.edge
-    coupling = float(np.sum(mesh.mass * mesh.radius * phi[0::2]) + np.sum(mesh.rotary * phi[1::2]))
-    return EdgeMode(frequency_hz=float(np.sqrt(k_q / m_q) / (2 * np.pi)), modal_mass=float(m_q), stiffness=float(k_q),
-                    damping=float(d_q), coupling=coupling, shape=phi[0::2].copy(), shape_full=phi.copy(),
-                    radius=mesh.radius.copy(), mass_matrix=M, rotor_speed=float(rotor_speed))
+    if family == "edge":
+        coupling = float(np.sum(mesh.mass * mesh.radius * phi[0::2]) + np.sum(mesh.rotary * phi[1::2]))
+    else:
+        coupling = float(np.sum(mesh.mass * phi[0::2]))
+    return BladeMode(frequency_hz=float(np.sqrt(k_q / m_q) / (2 * np.pi)), modal_mass=float(m_q), stiffness=float(k_q),
+                     damping=float(d_q), coupling=coupling, shape=phi[0::2].copy(), shape_full=phi.copy(),
+                     radius=mesh.radius.copy(), mass_matrix=M, rotor_speed=float(rotor_speed), family=family)
 
 
 def rigid_rotor_component(turbine: Turbine, name: str = "rotor", sections: int | None = None) -> Component:
@@ -173,6 +186,7 @@ def modal_tower_component(turbine: Turbine, top_mass: float, top_inertia: float,
         y=ca.vertcat(v, x, acc, base_moment),
         ports=[Port("top_fa_force", "top_fa.force", "top_fa.v", "effort")],
         energy=0.5 * m_star * v**2 + 0.5 * k_star * x**2, dissipation=d_star * v**2,
-        meta={"modal_mass": float(m_star), "modal_stiffness": float(k_star),
+        meta={"modal_mass": float(m_star), "modal_stiffness": float(k_star), "modal_damping": float(d_star),
+              "base_moment_inertia": inertia_moment, "height": float(st.mesh.x[-1]),
               "frequency_hz": float(np.sqrt(k_star / m_star) / (2 * np.pi))},
     )
