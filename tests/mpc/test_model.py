@@ -8,6 +8,7 @@ from wecs_ocp.linear.modal import modal_analysis
 from wecs_ocp.linear.trim import operating_point
 from wecs_ocp.model.drivetrain.testbench import torque_slip_curve
 from wecs_ocp.model.turbine import build_model
+from wecs_ocp.mpc.baseline import pitch_power_response
 
 
 def _jacobian(cmodel, x, v, wind):
@@ -81,3 +82,17 @@ def test_coupled_modes_are_the_dq_plants(cmodel, dq_modes, name):
     lam = _nearest(cmodel, op, ref.frequency_hz)
     assert abs(lam) / (2 * np.pi) == pytest.approx(ref.frequency_hz, rel=0.02)
     assert -lam.real / abs(lam) == pytest.approx(ref.damping_ratio, rel=0.5)
+
+
+def test_voltage_to_power_response_is_the_dq_plants(turbine, cmodel, dq_modes):
+    """Motor voltage to electrical power, linearised at 16 m/s: gain within 35 % and phase within
+    15 deg of the dq plant's from 0.05 to 0.7 Hz, through the 0.39 Hz resonance (21 times the
+    steady gain) and the flap-tower modes; below the servo's bandwidth, where the MPC acts."""
+    op, _ = dq_modes
+    plant = pitch_power_response(build_model(turbine, "dq", pitch_input="voltage"), 16.0)
+    lin = cmodel.linear(16.0, op.pitch)
+    model = lin[cmodel.output_index("power"), 0]
+    for f in (0.05, 0.1, 0.2, 0.3, 0.35, 0.39, 0.45, 0.5, 0.7):
+        a, b = (complex(np.ravel(g(2j * np.pi * f))[0]) for g in (plant, model))
+        assert abs(np.log(abs(b) / abs(a))) < np.log(1.35), f
+        assert abs(np.degrees(np.angle(b / a))) < 15.0, f

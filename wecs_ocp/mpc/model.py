@@ -76,6 +76,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import casadi as ca
+import control
 import numpy as np
 
 from ..errors import ParameterError, TrimError
@@ -142,6 +143,16 @@ class ControlModel:
         if name not in OUTPUTS:
             raise ParameterError(f"control model: no output '{name}'; outputs are {', '.join(OUTPUTS)}")
         return OUTPUTS.index(name)
+
+    def linear(self, wind: float, pitch: float) -> control.StateSpace:
+        """The model linearised (exact Jacobians) at its equilibrium at ``wind`` (m/s) and ``pitch``
+        (rad): input the motor voltage (V), outputs :data:`OUTPUTS`, states :data:`STATES`."""
+        x0, v0 = self.steady_state(wind, pitch=pitch)
+        x, u = ca.SX.sym("x", self.nx), ca.SX.sym("u")
+        f, y = self.ode(x, u, wind), self.output(x, u, wind)
+        jac = ca.Function("linearisation", [x, u], [ca.jacobian(f, x), ca.jacobian(f, u), ca.jacobian(y, x), ca.jacobian(y, u)])
+        A, B, C, D = (np.array(m) for m in jac(x0, v0))
+        return control.ss(A, B, C, D, inputs=["voltage"], outputs=list(OUTPUTS), states=list(STATES))
 
     def rk4(self, h: float, steps: int) -> ca.Function:
         """One sample of ``steps`` classical Runge-Kutta steps of ``h / steps``: ``(x, u, wind) -> x+`` (SX)."""
