@@ -18,6 +18,26 @@ def test_initial_state_at_a_high_pitch_holds_its_power(turbine):
     assert p0 == pytest.approx(turbine.turbine.rated_power, rel=0.01)
 
 
+def test_full_state_of_the_dq_plant_at_rest_is_the_control_models_steady_state(turbine, cmodel):
+    """At 16 m/s and the rated pitch the dq plant (flexible blades, gearbox, dq generator) is
+    steady; its states mapped onto the control model's (the blade modes by mass-weighted
+    projection, the twist from the shaft torque) equal the control model's own steady state:
+    the blade modes' stiffness and load shapes, the drivetrain's equivalent stiffness and the
+    reduced generator against the full models they come from."""
+    from wecs_ocp.mpc.model import STATES
+
+    pitch = np.radians(13.05)
+    plant = SampledPlant(build_model(turbine, "dq", pitch_input="voltage"), 0.05)
+    x, command = plant.initial_state(16.0, pitch)
+    mapped = dict(zip(STATES, plant.full_state(x, command, 16.0), strict=True))
+    own = dict(zip(STATES, cmodel.steady_state(16.0, pitch=pitch)[0], strict=True))
+    for name, rel in (("omega_r", 1e-6), ("theta", 2e-3), ("edge_q", 2e-3), ("flap_q", 2e-3), ("psi_dr", 2e-3),
+                      ("psi_qr", 1e-4), ("x_t", 0.01)):
+        assert mapped[name] == pytest.approx(own[name], rel=rel), name
+    for name in ("edge_v", "flap_v", "v_t", "pitch_rate"):
+        assert abs(mapped[name]) < 1e-9, name
+
+
 @pytest.mark.slow
 def test_the_paper_plant_closes_the_loop_with_the_pi(turbine, cmodel):
     """The ``paper`` preset (abc generator) as the plant of the closed loop: 0.5 s of the PI at a
