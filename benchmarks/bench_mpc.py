@@ -16,8 +16,8 @@ the rated-power equilibrium. Five controllers in the same run:
   not apply its own defaults). Not in do-mpc's problem: the pitch-rate move penalty (do-mpc's
   rterm is on inputs only) and the rotor-speed soft limit (inactive here);
 - ``wecs-ocp fatrop``: the same NLP solved to convergence by fatrop on its stage structure;
-- ``wecs-ocp RTI``: the real-time iteration, one SQP iteration per sample (``sqpmethod``, exact
-  Hessian, HPIPM on the stage structure); the real-time controller;
+- ``wecs-ocp RTI``: the real-time iteration, one SQP iteration per sample (``sqpmethod``,
+  Gauss-Newton Hessian, HPIPM on the stage structure); the real-time controller;
 - ``RTI qrqp``: the same with CasADi's ``qrqp`` (no structure) as the QP solver, for comparison.
 
 Printed: median and maximum solve time per sample (wall clock of the solver call), their ratio to

@@ -5,9 +5,11 @@ Formulation (one NLP built once, re-solved each sample with new parameters):
 - stages k = 0..N-1 of the sample time T_s; states X_0..X_N of the control model
   (:mod:`.model`), voltages U_0..U_{N-1} held over a stage, slacks S_k >= 0 of the soft
   constraints; inside each stage Radau IIA collocation points (degree 2: order 3, degree 3:
-  order 5; L-stable: the model's fastest mode, the generator side on its slip curve at
-  -320 1/s, is 16 times faster than a 50 ms stage; explicit multiple shooting needed ten RK4
-  steps per stage and was about a hundred times slower per IPOPT iteration);
+  order 5; L-stable). Multiple shooting with explicit RK4 inside the NLP was measured twice:
+  with the quasi-static generator of sessions 1-3 (a -320 1/s mode) it needed ten steps per
+  stage and was about a hundred times slower per IPOPT iteration; with the flexible model
+  (fastest mode the servo's, 79 1/s) three steps per stage made the RTI's QP five times cheaper
+  but the Jacobian of the RK4 expressions took 48 ms per sample;
 - stage-local layout, the one that fatrop and HPIPM exploit: the stage state is
   x_k = (X_k, U_{k-1}) (the previous voltage rides along for the move penalty), the stage
   "controls" are u_k = (collocation points, U_k, S_k), every cost term and constraint of stage k
@@ -32,7 +34,7 @@ Solvers (``NmpcSettings.solver``):
   one retry from the same guess with IPOPT's default (cold) barrier start, within the same step;
 - ``fatrop``: the same NLP by fatrop with the stage structure given; it takes the shifted
   primal guess but no multipliers, so it needs more iterations than IPOPT here;
-- ``rti``: the real-time iteration, one SQP step of CasADi's ``sqpmethod`` (exact Hessian) from
+- ``rti``: the real-time iteration, one SQP step of CasADi's ``sqpmethod`` (Gauss-Newton Hessian) from
   the shifted solution, its QP solved by HPIPM on the stage structure (or qrqp / OSQP); it
   succeeds whenever its step is finite. Its work per sample is fixed, which is what bounds the
   worst-case solve time.
