@@ -263,14 +263,16 @@ def control_model(turbine: Turbine, surface: AeroSurface | None = None) -> Contr
     gen = _generator_without_stator_transients(turbine, ca.vertcat(psi_dr, psi_qr), ratio * w_g)
     t_gen = -gen["torque"] * ratio     # gen["torque"] is ON the generator rotor, positive with rotation
     k_f, d_f = B * flap.stiffness, B * flap.damping
-    fa_acc = ca.mtimes(ca.DM(np.linalg.inv(M_fa)), ca.vertcat(thrust - k_t * x_t - d_t * v_t, rho_f * thrust - k_f * q_f - d_f * v_f))
+    fa_acc = ca.mtimes(ca.DM(np.linalg.inv(M_fa)),
+                       ca.vertcat(thrust - k_t * x_t - d_t * v_t, rho_f * thrust - k_f * q_f - d_f * v_f))
     # the tower base moment by force summation (modal_tower_component's) with the top force less
     # the blades' flapwise inertia forces (their rigid translation is in the tower's modal mass)
     top_force = thrust - B * flap.coupling * fa_acc[1]
     base_moment = -(top_force * float(tower.meta["height"]) - float(tower.meta["base_moment_inertia"]) * fa_acc[0])
     emf = pp.motor_constant * pp.gear_ratio * rate
     k_e, d_e = B * edge.stiffness, B * edge.damping
-    rotor_acc = ca.mtimes(ca.DM(np.linalg.inv(M_rot)), ca.vertcat(q_aero - shaft - D_r * w_r, rho_e * q_aero - k_e * q_e - d_e * v_e))
+    rotor_acc = ca.mtimes(ca.DM(np.linalg.inv(M_rot)),
+                          ca.vertcat(q_aero - shaft - D_r * w_r, rho_e * q_aero - k_e * q_e - d_e * v_e))
     ode = ca.vertcat(rotor_acc[0],
                      (shaft - t_gen) / J_g,
                      w_r - w_g,

@@ -20,12 +20,12 @@ import numpy as np
 from ..errors import ParameterError, SimulationError, TrimError
 from ..guards import check_finite
 from ..linear.trim import operating_point, steady_state
-from ..model.turbine import TurbineModel, build_model
 from ..model.drivetrain.gearbox import equivalent_lss_stiffness
 from ..model.drivetrain.generator import synchronous_speed
 from ..model.structure.beam import relative_displacement_map
 from ..model.structure.blade import blade_structure
 from ..model.structure.reduced import blade_mode
+from ..model.turbine import TurbineModel, build_model
 from .model import ControlModel
 
 #: the roles the closed loop records from the plant (TurbineModel.signals keys)
@@ -201,8 +201,9 @@ def _full_state_map(model: TurbineModel, xs: ca.MX, us: ca.MX, y_all: ca.MX) -> 
     top_speed = y_all[dae.index("y", "tower.top_fa.v")]
     structure = blade_structure(t.blade)
     modal = {}
-    for family, rigid_speed, rigid_shape in (("edge", rotor_speed, np.column_stack([structure.edge.radius, np.ones(structure.n)])),
-                                             ("flap", top_speed, np.column_stack([np.ones(structure.n), np.zeros(structure.n)]))):
+    ones, zeros = np.ones(structure.n), np.zeros(structure.n)
+    for family, rigid_speed, rigid_shape in (("edge", rotor_speed, np.column_stack([structure.edge.radius, ones])),
+                                             ("flap", top_speed, np.column_stack([ones, zeros]))):
         mode = blade_mode(t, family, synchronous_speed(t) / ratio)
         mesh = getattr(structure, family)
         A = ca.DM(relative_displacement_map(mesh))
