@@ -148,3 +148,25 @@ def test_base_moment_sign(turbine):
     ym = modal.evaluate(xm, u=np.array([1e4]))["y"]
     assert ym[modal.index("y", "base_fa.moment")] == pytest.approx(-1e4 * turbine.tower.height, rel=1e-9)
     assert ym[modal.index("y", "top_fa.deflection")] == pytest.approx(y[comp.index("y", "top_fa.deflection")], rel=0.05)
+
+
+def test_blade_mode_is_the_blades_first_mode_and_rejects_an_unknown_family(turbine):
+    """The collective blade modes of the MPC's model: the clamped blade's first flap and edge
+    modes of :func:`blade_modes` (the same beam), scaled to unit tip deflection, their coupling
+    with rigid motion bounded by the blade's own mass and inertia (Cauchy-Schwarz: c^2 <= m J)."""
+    from wecs_ocp.errors import ParameterError
+    from wecs_ocp.model.structure.reduced import blade_mode
+
+    omega = 50 * np.pi / 30
+    ref = blade_modes(turbine.blade, rotor_speed_rpm=50.0)
+    for family, rigid in (("flap", float(np.sum(turbine.blade.mass))), ("edge", None)):
+        mode = blade_mode(turbine, family, omega)
+        assert mode.frequency_hz == pytest.approx(ref.frequencies_hz[list(ref.names).index(f"blade 1st {family}")], rel=1e-9)
+        tip = mode.shape_full[-2] + 0.5 * turbine.blade.length[-1] * mode.shape_full[-1]
+        assert tip == pytest.approx(1.0)
+        rigid_inertia = rigid if rigid is not None else float(mode.mass_matrix.diagonal()[0::2] @ mode.radius**2
+                                                              + mode.mass_matrix.diagonal()[1::2].sum())
+        assert 0 < mode.coupling**2 <= mode.modal_mass * rigid_inertia
+        assert mode.projection @ mode.shape_full == pytest.approx(1.0)
+    with pytest.raises(ParameterError, match="family 'torsion'"):
+        blade_mode(turbine, "torsion", omega)

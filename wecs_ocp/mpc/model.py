@@ -2,9 +2,9 @@
 
 The ``control`` preset (rigid rotor with the section BEM as rootfinder nodes, the tower's first
 fore-aft mode, the rigid gearbox between compliant shafts, the dq generator on the grid, the
-collective servo) is the reduced turbine; the MPC needs it smoother and less stiff still, so
-this model keeps its structure and replaces three parts, each for a measured reason
-(``docs/mpc.md``):
+collective servo) is the reduced turbine; the MPC needs it smoother, and the soft blades of the
+paper need two blade modes it does not have, so this model keeps its structure, replaces or
+simplifies three parts and adds two, each for a measured reason (``docs/mpc.md``):
 
 - **aerodynamics**: the BEM with the blades' quasi-static elastic torsion as Cp/Ct/Cm surfaces
   over (tip-speed ratio, pitch) (:mod:`.surface`). The rigid blade of the ``control`` preset

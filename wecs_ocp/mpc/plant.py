@@ -189,7 +189,7 @@ def _full_state_map(model: TurbineModel, xs: ca.MX, us: ca.MX, y_all: ca.MX) -> 
     equivalent stiffness, the collective edge (flap) mode as the blades' mean projection of their
     edgewise (flapwise) deflections and velocities relative to the rigid rotation (the tower top's
     translation; the top's tilt is left out) onto the first mode (mass-weighted,
-    :meth:`~wecs_ocp.model.structure.reduced.BladeMode.project`), the generator's rotor fluxes,
+    :attr:`~wecs_ocp.model.structure.reduced.BladeMode.projection`), the generator's rotor fluxes,
     the tower top and the blades' mean servo states. None without dq rotor fluxes.
     """
     dae, sig, t = model.dae, model.signals, model.turbine
@@ -207,7 +207,7 @@ def _full_state_map(model: TurbineModel, xs: ca.MX, us: ca.MX, y_all: ca.MX) -> 
         mode = blade_mode(t, family, synchronous_speed(t) / ratio)
         mesh = getattr(structure, family)
         A = ca.DM(relative_displacement_map(mesh))
-        weights = ca.DM(mode.shape_full @ mode.mass_matrix / mode.modal_mass).T
+        weights = ca.DM(mode.projection).T
         qs, vs = [], []
         for b in range(1, model.n_blades + 1):
             d = ca.vertcat(*[xs[names.index(f"blade{b}.{family}.{k}{i}")] for i in range(1, mesh.n + 1) for k in ("d", "phi")])

@@ -75,9 +75,11 @@ class BladeMode:
     rotor_speed: float
     family: str
 
-    def project(self, q_rel: np.ndarray) -> float:
-        """Modal coordinate (m of tip deflection) of nodal deflections ``q_rel`` (2n,), mass-weighted."""
-        return float(self.shape_full @ self.mass_matrix @ np.asarray(q_rel, dtype=float) / self.modal_mass)
+    @property
+    def projection(self) -> np.ndarray:
+        """Row (2n,) that maps nodal deflections (or velocities) relative to the rigid motion onto
+        the modal coordinate (m of tip deflection): phi^T M / m, mass-weighted."""
+        return self.shape_full @ self.mass_matrix / self.modal_mass
 
 
 def blade_mode(turbine: Turbine, family: str, rotor_speed: float, sections: int | None = None) -> BladeMode:
