@@ -245,7 +245,8 @@ class NmpcController:
         P = ca.vertcat(wind, pref)
         r = ca.vertcat(*res)
         J += ca.sumsqr(r)
-        self._gauss_newton = _gauss_newton_hessian(w, P, r, len(g))
+        gauss_newton = s.solver == "rti" and s.hessian == "gauss-newton"
+        self._gauss_newton = _gauss_newton_hessian(w, P, r, len(g)) if gauss_newton else None
         lo_x, hi_x = -np.inf * np.ones(nx), np.inf * np.ones(nx)
         lo_x[m.index("current")], hi_x[m.index("current")] = -p["current_limit"], p["current_limit"]
         lo_x[i_rate], hi_x[i_rate] = -r_lim, r_lim
@@ -301,7 +302,7 @@ class NmpcController:
                             "osqp": {"verbose": False, "eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 4000}}}[s.qp_solver]
         opts = {"max_iter": s.sqp_iterations, "qpsol": s.qp_solver, "qpsol_options": qp_opts, "print_header": False,
                 "print_iteration": False, "print_status": False, "print_time": False, "error_on_fail": False, **cse}
-        if s.hessian == "gauss-newton":
+        if self._gauss_newton is not None:
             opts["hess_lag"] = self._gauss_newton
         return ca.nlpsol("nmpc_rti", "sqpmethod", nlp, opts), None
 

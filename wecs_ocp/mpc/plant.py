@@ -104,9 +104,10 @@ class SampledPlant:
         self._nb = len(list(blades))
         rows = [dae.index("y", n) for n in names]
         xs, us = ca.MX.sym("x", dae.n_x), ca.MX.sym("u", dae.n_u)
-        self._y = ca.Function("measure", [xs, us], [dae.output_function(0.0, xs, ca.MX(dae.n_z, 1), us, ca.MX(0, 1))[rows]])
+        y_all = dae.output_function(0.0, xs, ca.MX(dae.n_z, 1), us, ca.MX(0, 1))
+        self._y = ca.Function("measure", [xs, us], [y_all[rows]])
         self._has_root = "blade1_root_flap_moment" in sig
-        self._full = _full_state_map(model, xs, us, dae.output_function(0.0, xs, ca.MX(dae.n_z, 1), us, ca.MX(0, 1)))
+        self._full = _full_state_map(model, xs, us, y_all)
 
     def input_vector(self, command: float, wind: float) -> np.ndarray:
         dae = self.model.dae
