@@ -128,3 +128,26 @@ def test_settings_reject_unknown_solvers_and_zero_iterations():
         NmpcSettings(solver="rti", hessian="bfgs")
     with pytest.raises(ParameterError, match="hpipm_mode 'fast'"):
         NmpcSettings(solver="rti", hpipm_mode="fast")
+
+
+def test_longer_stages_keep_the_plan_on_the_models_trajectory(cmodel):
+    """A horizon of 8 one-sample stages then 4 stages of 4 samples (1.2 s in 12 stages): the
+    plan's states at the stage starts are those of the control model simulated (RK4, 2.5 ms steps)
+    under the plan's voltages held over each stage's length: the pitch to 0.05 deg, the rotor
+    speed to 0.2 % (on the 0.2 s stages the L-stable collocation damps the model's 3.4 Hz
+    hub-blade mode: 7e-3 rad/s against 1e-3 on the one-sample stages). Lengths that do not match
+    the horizon are refused."""
+    s = NmpcSettings(horizon_steps=12, collocation_degree=2, stage_lengths=(1,) * 8 + (4,) * 4)
+    assert s.horizon == pytest.approx(1.2) and s.stage_starts[-1] == pytest.approx(1.0)
+    x, _ = cmodel.steady_state(14.0, power=750e3)
+    st = NmpcController(cmodel, s).step(x, 17.0)
+    sample = cmodel.rk4(s.sample_time, 20)
+    xk, ip = np.array(x), cmodel.index("pitch")
+    for k, n in enumerate(s.stage_samples):
+        for _ in range(n):
+            xk = np.array(sample(xk, st.plan_u[k], 17.0)).ravel()
+        assert xk[ip] == pytest.approx(st.plan_x[k + 1, ip], abs=np.radians(0.05)), k
+        tol = 2e-3 if n == 1 else 1e-2
+        assert xk[cmodel.index("omega_r")] == pytest.approx(st.plan_x[k + 1, cmodel.index("omega_r")], abs=tol), k
+    with pytest.raises(ParameterError, match="stage_lengths"):
+        NmpcSettings(horizon_steps=12, stage_lengths=(1,) * 11)

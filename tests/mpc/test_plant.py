@@ -50,3 +50,23 @@ def test_the_paper_plant_closes_the_loop_with_the_pi(turbine, cmodel):
     assert r.settings.plant == "paper"
     assert m["power_mean_w"] == pytest.approx(turbine.turbine.rated_power, rel=0.03)
     assert m["constraint_violation_max"] == 0.0
+
+
+def test_a_planet_mesh_oscillation_dies_out_within_a_sample(turbine):
+    """A 1 rad/s kick of one planet's speed excites the 1 %-damped 2.26 kHz mesh modes, which
+    physically decay in about 7 ms. At BDF order 3 the integration sustained the oscillation
+    itself (about 2000 steps in every later sample); at the default order (2, A-stable) the
+    samples after the first need a few steps each, and the planets turn together again."""
+    model = build_model(turbine, "dq", pitch_input="voltage")
+    plant = SampledPlant(model, 0.05)
+    x, command = plant.initial_state(16.0, np.radians(12.0))
+    names = model.dae.state_names
+    planets = [names.index(f"drivetrain.omega_planet{i}") for i in (1, 2, 3)]
+    x = x.copy()
+    x[planets[0]] += 1.0
+    steps = []
+    for _ in range(3):
+        x = plant.step(x, command, 16.0, 16.0)
+        steps.append(plant._integrator.stats()["nsteps"])
+    assert max(steps[1:]) < 50, steps
+    assert np.ptp(x[planets]) < 1e-3

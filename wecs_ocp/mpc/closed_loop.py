@@ -161,7 +161,6 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries, t_end: float, controller
         # 7 m/s at 20 m/s
         ekf = ExtendedKalmanFilter(cm, Ts, cm.steady_state(float(v[0]), pitch=pitch0)[0], float(v[0]), s.ekf) \
             if s.estimator == "ekf" else None
-        N = mpc.settings.horizon_steps
     else:
         pi_settings = s.pi
         if s.pi_notch and pi_settings.notch_frequency is None and isinstance(plant, SampledPlant):
@@ -177,7 +176,7 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries, t_end: float, controller
                 x_est, wind_est = ekf.state, ekf.wind
             else:
                 x_est = plant.full_state(x, command, float(v[k]))
-            preview = wind(times[k] + Ts * np.arange(N)) if s.preview == "perfect" else wind_est
+            preview = wind(times[k] + mpc.settings.stage_starts) if s.preview == "perfect" else wind_est
             try:
                 step: MpcStep = mpc.step(x_est, preview)
                 solve_times.append(step.solve_time)

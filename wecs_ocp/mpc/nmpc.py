@@ -102,6 +102,11 @@ class NmpcSettings:
         with the control model's rotor-flux and edge dynamics is indefinite: HPIPM's interior
         point then returns inaccurate QP steps and 40 exact-Hessian SQP iterations stopped 0.1 %
         above IPOPT's cost with the pitch plan 1.4 deg off.
+    stage_lengths : tuple of int, optional
+        The length of each of the N stages in samples (default: every stage one sample). Longer
+        stages towards the end of the horizon (e.g. 8 stages of 1 sample then 8 of 4: 2 s in 16
+        stages) make the NLP and each QP smaller at the same horizon; the plan's first stages stay
+        one sample long, so its first voltage is still the one held over the next sample.
     max_iter : int
         Iteration limit of IPOPT and fatrop.
     tol : float
@@ -125,6 +130,7 @@ class NmpcSettings:
     sqp_iterations: int = 1
     hpipm_mode: str = "speed_abs"
     hessian: str = "gauss-newton"
+    stage_lengths: tuple[int, ...] | None = None
     max_iter: int = 50
     tol: float = 1e-5
 
@@ -144,10 +150,24 @@ class NmpcSettings:
             raise ParameterError(f"NmpcSettings: hessian '{self.hessian}' is not known; expected 'gauss-newton' or 'exact'")
         if self.solver not in ("ipopt", "fatrop", "rti"):
             raise ParameterError(f"NmpcSettings: solver '{self.solver}' is not known; expected 'ipopt', 'fatrop' or 'rti'")
+        if self.stage_lengths is not None and (len(self.stage_lengths) != self.horizon_steps
+                                               or any(int(n) != n or n < 1 for n in self.stage_lengths)):
+            raise ParameterError(f"NmpcSettings: stage_lengths must be {self.horizon_steps} (horizon_steps) whole numbers "
+                                 f">= 1 of samples; got {self.stage_lengths}")
+
+    @property
+    def stage_samples(self) -> np.ndarray:
+        """Each stage's length in samples (N,)."""
+        return np.ones(self.horizon_steps, dtype=int) if self.stage_lengths is None else np.array(self.stage_lengths, dtype=int)
+
+    @property
+    def stage_starts(self) -> np.ndarray:
+        """Each stage's start time from now (s), (N,): where the preview is read."""
+        return self.sample_time * np.concatenate([[0], np.cumsum(self.stage_samples)[:-1]])
 
     @property
     def horizon(self) -> float:
-        return self.sample_time * self.horizon_steps
+        return self.sample_time * float(np.sum(self.stage_samples))
 
 
 @dataclass(frozen=True)
@@ -203,8 +223,9 @@ class NmpcController:
     # ---- NLP ---------------------------------------------------------------------------------
     def _build(self) -> None:
         m, s, p = self.model, self.settings, self.model.params
-        N, nx, d, h = s.horizon_steps, m.nx, s.collocation_degree, s.sample_time
-        _, C = radau_differentiation(d)   # C[r, j]: derivative of the r-th Lagrange polynomial at point j
+        N, nx, d = s.horizon_steps, m.nx, s.collocation_degree
+        lengths = s.sample_time * s.stage_samples
+        self._tau, C = radau_differentiation(d)   # C[r, j]: derivative of the r-th Lagrange polynomial at point j
         sc, off = ca.DM(STATE_SCALE), ca.DM(self._offset)
         # the stage-local layout of the module docstring: w = (x_0, u_0, x_1, u_1, ..., x_N) with
         # x_k = (X_k, U_{k-1}) and u_k = (collocation points, U_k, S_k)
@@ -227,7 +248,7 @@ class NmpcController:
             names += [f"continuity k={k} {n}" for n in STATES] + [f"continuity k={k} previous voltage"]
             for j in range(1, d + 1):
                 slope = sum(C[r, j] * pts[r] for r in range(d + 1))
-                g.append((h * m.ode(pts[j], U[k], wind[k]) - slope) / sc)
+                g.append((lengths[k] * m.ode(pts[j], U[k], wind[k]) - slope) / sc)
                 names += [f"collocation k={k} point {j} {n}" for n in STATES]
             power = m.output(end, U[k], wind[k])[0]
             g += [power / P_r - S[k], end[i_wr] - 0.01 * S[k]]
@@ -236,10 +257,13 @@ class NmpcController:
             ubg += [0.0] * (nx + 1 + nx * d) + [1.0 + s.power_margin, float(s.rotor_speed_max)]
             du, dr = U[k] - Up[k], end[i_rate] - X[k][i_rate]
             # the cost is a sum of squares plus the slacks' linear term (the Gauss-Newton Hessian's form)
-            res.append(ca.vertcat(np.sqrt(s.w_power) * (power - pref[k]) / P_r, np.sqrt(s.w_voltage_move) * du / V_lim,
-                                  np.sqrt(s.w_rate_move) * dr / r_lim, np.sqrt(s.w_tower) * end[i_vt] / 0.1,
-                                  np.sqrt(s.w_torsion) * (end[i_wr] - end[i_wg]) / 0.01,
-                                  np.sqrt(s.w_fine) * (end[i_pitch] - p["pitch_min"]), np.sqrt(s.w_slack) * S[k]))
+            # a stage of L samples stands for L samples' terms: its end state's terms weigh L, and its
+            # rate change, spread over L samples, (dr / L)^2 L; one voltage move per stage
+            L = float(s.stage_samples[k])
+            res.append(ca.vertcat(np.sqrt(L * s.w_power) * (power - pref[k]) / P_r, np.sqrt(s.w_voltage_move) * du / V_lim,
+                                  np.sqrt(s.w_rate_move / L) * dr / r_lim, np.sqrt(L * s.w_tower) * end[i_vt] / 0.1,
+                                  np.sqrt(L * s.w_torsion) * (end[i_wr] - end[i_wg]) / 0.01,
+                                  np.sqrt(L * s.w_fine) * (end[i_pitch] - p["pitch_min"]), np.sqrt(s.w_slack) * S[k]))
             J += s.w_slack * S[k]
         w = ca.vertcat(*[v for k in range(N) for v in (Xs[k], Up[k], *Xcs[k], U[k], S[k])], Xs[N], Up[N])
         P = ca.vertcat(wind, pref)
@@ -328,16 +352,28 @@ class NmpcController:
             stage = np.concatenate([xs, [u_hold], np.tile(xs, self.settings.collocation_degree), [u_hold, 0.0]])
             w0 = np.concatenate([stage for _ in range(N)] + [xs, [u_hold]])
             return w0, np.zeros(len(w0)), np.zeros(len(self._lbg))
+        # the previous plan moved on by one sample: states interpolated in time over its nodes and
+        # collocation points (held after its end), voltage and slack of the stage then running;
+        # with one-sample stages this is the shift by one stage with the last stage repeated
         w, lam_x, lam_g = self._prev["x"], self._prev["lam_x"], self._prev["lam_g"]
+        nx, d, s = self.model.nx, self.settings.collocation_degree, self.settings
         body = w[:N * st].reshape(N, st)
-        shifted = np.vstack([body[1:], body[-1:]])
-        shifted[-1, :nxs] = w[N * st:]
-        w0 = np.concatenate([shifted.ravel(), w[N * st:]])
+        starts, lengths = s.stage_starts, s.sample_time * s.stage_samples
+        times = np.concatenate([[0.0], (starts[:, None] + self._tau[None, 1:] * lengths[:, None]).ravel()])
+        traj = np.vstack([body[0, :nx], body[:, nxs:nxs + nx * d].reshape(N * d, nx)])
+        at = lambda t: np.array([np.interp(t, times, traj[:, i]) for i in range(nx)]).T   # noqa: E731
+        new_starts = starts + s.sample_time
+        running = np.minimum(np.searchsorted(starts, new_starts, side="right") - 1, N - 1)
+        volts, slacks = body[running, nxs + nx * d], body[running, nxs + nx * d + 1]
+        guess = np.empty_like(body)
+        guess[:, :nx] = at(new_starts)
+        guess[:, nx] = np.concatenate([[u_hold], volts[:-1]])
+        guess[:, nxs:nxs + nx * d] = at((new_starts[:, None] + self._tau[None, 1:] * lengths[:, None]).ravel()).reshape(N, nx * d)
+        guess[:, nxs + nx * d], guess[:, nxs + nx * d + 1] = volts, slacks
+        w0 = np.concatenate([guess.ravel(), at(np.array([s.horizon + s.sample_time]))[0], [volts[-1]]])
         w0[:nxs] = np.concatenate([xs, [u_hold]])
-        lb = lam_x[:N * st].reshape(N, st)
-        lam_x0 = np.concatenate([np.vstack([lb[1:], lb[-1:]]).ravel(), lam_x[N * st:]])
-        lg = lam_g.reshape(N, self._gstage)
-        lam_g0 = np.vstack([lg[1:], lg[-1:]]).ravel()
+        lam_x0 = np.concatenate([lam_x[:N * st].reshape(N, st)[running].ravel(), lam_x[N * st:]])
+        lam_g0 = lam_g.reshape(N, self._gstage)[running].ravel()
         return w0, lam_x0, lam_g0
 
     def _fallback(self) -> MpcStep | None:

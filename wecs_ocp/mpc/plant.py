@@ -63,16 +63,18 @@ class SampledPlant:
         drive CVODES to 40 times as many steps, 0.7 s per 50 ms sample of the dq plant against
         85 ms).
     max_order : int
-        Largest BDF order (default 3). The lightly damped kHz gear-mesh modes sit near the
-        imaginary axis, where BDF orders 4 and 5 are not stable: at the default order 5, CVODES
-        fell into runs of 1300-1600 steps per 50 ms sample in turbulence (the PI closed loop at
-        16 m/s: 0.51 s per sample on average, 1.9 s at most); at order 3, 0.078 s on average and
-        0.11 s at most, and the electrical power differs from the order-5 run by 6 kW RMS (30 kW
-        at most) against its own 105 kW standard deviation over the same 5 s: both at 1e-4.
+        Largest BDF order (default 2, the highest A-stable one). The 1 %-damped planet-mesh modes
+        (2.26 kHz) sit near the imaginary axis, where BDF orders 3 to 5 are not stable at the step
+        sizes CVODES picks: at order 5, runs of 1300-1600 steps per 50 ms sample (the PI at 16 m/s);
+        at order 3 (sessions 2-4) a planet oscillation, once started, sustained itself: about 2000
+        steps per sample for as long as it lasted (the MPC at 20 m/s from t = 30 s: 3 s per sample),
+        where an accurate integration (1e-7) damps it out within the sample. At order 2 it dies in
+        one sample (test); in normal running a sample costs 110 ms against order 3's 88 ms, with
+        the same metrics (PI, 16 m/s, 20 s: power RMS error, DELs within 0.01 %).
     """
 
     def __init__(self, model: TurbineModel, sample_time: float, *, rtol: float = 1e-4, atol: float = 1e-4,
-                 max_order: int = 3) -> None:
+                 max_order: int = 2) -> None:
         if not sample_time > 0:
             raise ParameterError(f"SampledPlant: sample_time must be positive, got {sample_time}")
         self.model, self.sample_time = model, sample_time
