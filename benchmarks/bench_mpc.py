@@ -16,9 +16,12 @@ the rated-power equilibrium. Five controllers in the same run:
   not apply its own defaults). Not in do-mpc's problem: the pitch-rate move penalty (do-mpc's
   rterm is on inputs only) and the rotor-speed soft limit (inactive here);
 - ``wecs-ocp fatrop``: the same NLP solved to convergence by fatrop on its stage structure;
+- ``IPOPT graded``: our IPOPT solve on the graded grid (:func:`~wecs_ocp.mpc.nmpc.graded_stages`:
+  the same 2 s in 8 one-sample and 8 four-sample stages);
 - ``wecs-ocp RTI``: the real-time iteration, one SQP iteration per sample (``sqpmethod``,
-  Gauss-Newton Hessian, HPIPM on the stage structure); the real-time controller;
-- ``RTI qrqp``: the same with CasADi's ``qrqp`` (no structure) as the QP solver, for comparison.
+  Gauss-Newton Hessian, HPIPM on the stage structure) on the graded grid; the real-time controller;
+- ``RTI 40 stages``: the same on the uniform grid of the IPOPT solve (session 4's real-time iteration);
+- ``RTI qrqp``: the graded RTI with CasADi's ``qrqp`` (no structure) as the QP solver, for comparison.
 
 Printed: median and maximum solve time per sample (wall clock of the solver call), their ratio to
 T_s (the targets: median <= 0.2, maximum < 1), the median iteration count, the realised
@@ -35,7 +38,7 @@ import numpy as np
 
 from wecs_ocp import load_turbine
 from wecs_ocp.mpc.model import control_model
-from wecs_ocp.mpc.nmpc import STATE_SCALE, MpcSolveError, NmpcController, NmpcSettings
+from wecs_ocp.mpc.nmpc import STATE_SCALE, MpcSolveError, NmpcController, NmpcSettings, graded_stages
 from wecs_ocp.mpc.plant import ModelPlant
 from wecs_ocp.wind import turbulence
 
@@ -60,8 +63,10 @@ def closed_loop(step, plant, model, wind, n):  # noqa: ANN001, ANN201
     return np.array(times), np.array(iters), np.array(power), np.array(moves), fails
 
 
-def ours(model, solver, qp_solver="hpipm"):  # noqa: ANN001, ANN201
-    ctl = NmpcController(model, NmpcSettings(sample_time=TS, horizon_steps=N, collocation_degree=2, solver=solver,
+def ours(model, solver, qp_solver="hpipm", graded=False):  # noqa: ANN001, ANN201
+    stages = graded_stages(N) if graded else None
+    ctl = NmpcController(model, NmpcSettings(sample_time=TS, horizon_steps=len(stages) if stages else N,
+                                             stage_lengths=stages, collocation_degree=2, solver=solver,
                                              qp_solver=qp_solver))
 
     def step(x, v, u_prev):  # noqa: ANN001, ANN202
@@ -155,8 +160,10 @@ def measure(t_end: float) -> tuple[dict[str, tuple], object, NmpcSettings]:
     rows = {"wecs-ocp IPOPT": closed_loop(ours(model, "ipopt")[1], plant, model, wind, n),
             "do-mpc IPOPT": closed_loop(do_mpc_controller(model, settings), plant, model, wind, n),
             "wecs-ocp fatrop": closed_loop(ours(model, "fatrop")[1], plant, model, wind, n),
-            "wecs-ocp RTI": closed_loop(ours(model, "rti", "hpipm")[1], plant, model, wind, n),
-            "RTI qrqp": closed_loop(ours(model, "rti", "qrqp")[1], plant, model, wind, n)}
+            "IPOPT graded": closed_loop(ours(model, "ipopt", graded=True)[1], plant, model, wind, n),
+            "wecs-ocp RTI": closed_loop(ours(model, "rti", "hpipm", graded=True)[1], plant, model, wind, n),
+            "RTI 40 stages": closed_loop(ours(model, "rti", "hpipm")[1], plant, model, wind, n),
+            "RTI qrqp": closed_loop(ours(model, "rti", "qrqp", graded=True)[1], plant, model, wind, n)}
     return rows, model, settings
 
 
@@ -169,9 +176,9 @@ def run(quick: bool) -> list[dict]:
     worst = {k: float(np.max(v[0])) for k, v in rows.items()}
     return [figure("NMPC median solve, IPOPT (same model, horizon, cost, IPOPT options)", med["wecs-ocp IPOPT"], "s",
                    "do-mpc 5.1", med["do-mpc IPOPT"], target=2.0),
-            figure("NMPC median solve, real-time iteration (HPIPM)", med["wecs-ocp RTI"], "s",
+            figure("NMPC median solve, real-time iteration (HPIPM, graded grid)", med["wecs-ocp RTI"], "s",
                    "20 % of the sample time", 0.2 * TS, target=1.0),
-            figure("NMPC largest solve, real-time iteration (HPIPM)", worst["wecs-ocp RTI"], "s",
+            figure("NMPC largest solve, real-time iteration (HPIPM, graded grid)", worst["wecs-ocp RTI"], "s",
                    "the sample time", TS, target=1.0),
             figure("NMPC median solve, IPOPT to convergence", med["wecs-ocp IPOPT"], "s",
                    "20 % of the sample time", 0.2 * TS, target=1.0)]

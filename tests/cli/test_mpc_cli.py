@@ -28,3 +28,12 @@ def test_mpc_bad_input_is_one_line_and_exit_2(capsys):
     assert main(["mpc", "--t-end", "-1", "--json"]) == 2
     err = capsys.readouterr().err
     assert "t-end" in err and len(err.strip().splitlines()) == 1
+
+
+def test_the_real_time_iteration_runs_on_the_graded_grid(capsys):
+    """``--solver rti`` takes the graded grid by default: the same horizon in fewer stages."""
+    code = main(["mpc", "--t-end", "0.5", "--plant", "model", "--controller", "mpc", "--solver", "rti", "--json"])
+    assert code == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["grid"] == "graded" and out["horizon_stages"] == 16 and out["horizon_s"] == 2.0
+    assert out["mpc"]["iterations_median"] == 1 and out["mpc"]["fallbacks"] == 0

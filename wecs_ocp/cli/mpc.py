@@ -32,6 +32,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--horizon", type=int, default=40, help="horizon, samples (default 40)")
     p.add_argument("--solver", choices=("ipopt", "fatrop", "rti"), default="ipopt",
                    help="full IPOPT solve (default), full fatrop solve, or the real-time iteration (one SQP step, HPIPM)")
+    p.add_argument("--grid", choices=("uniform", "graded"), default=None,
+                   help="stage grid: every stage one sample (default for ipopt and fatrop), or 8 one-sample stages "
+                        "then stages of 4 samples (default for rti)")
     p.add_argument("--plot", metavar="DIR", default=None, help="write time-series figures (PNG) to the folder DIR")
     add_turbine(p)
     add_json(p)
@@ -54,7 +57,7 @@ def run_mpc(args: argparse.Namespace) -> int:
     from ..mpc.baseline import PiSettings
     from ..mpc.closed_loop import ClosedLoopSettings, metrics, run_closed_loop
     from ..mpc.model import control_model
-    from ..mpc.nmpc import NmpcController, NmpcSettings
+    from ..mpc.nmpc import NmpcController, NmpcSettings, graded_stages
 
     if not (args.t_end > 0 and args.mean_wind > 0 and args.sample_time > 0):
         raise ParameterError(f"--t-end, --mean-wind and --sample-time must be positive, got {args.t_end}, "
@@ -62,17 +65,23 @@ def run_mpc(args: argparse.Namespace) -> int:
     plot_dir = Path(args.plot) if args.plot else None
     if plot_dir is not None and not plot_dir.is_dir():
         raise ParameterError(f"--plot {args.plot}: not an existing folder; create it first")
+    if args.horizon < 2:
+        raise ParameterError(f"--horizon must be at least 2 samples, got {args.horizon}")
     turbine = turbine_from(args)
+    grid = args.grid or ("graded" if args.solver == "rti" else "uniform")
+    stages = graded_stages(args.horizon) if grid == "graded" else None
     settings = ClosedLoopSettings(plant=args.plant, estimator=args.estimator, preview=args.preview,
-                                  nmpc=NmpcSettings(sample_time=args.sample_time, horizon_steps=args.horizon,
-                                                    collocation_degree=2, solver=args.solver),
+                                  nmpc=NmpcSettings(sample_time=args.sample_time,
+                                                    horizon_steps=len(stages) if stages else args.horizon,
+                                                    stage_lengths=stages, collocation_degree=2, solver=args.solver),
                                   pi=PiSettings(sample_time=args.sample_time))
     wind = _wind(args, turbine.turbine.hub_height, 2 * turbine.rotor_radius, args.sample_time)
     model = control_model(turbine)
     which = ["mpc", "pi"] if args.controller == "both" else [args.controller]
     out: dict[str, Any] = {"sample_time_s": args.sample_time, "horizon_s": args.sample_time * args.horizon,
                            "plant_preset": args.plant, "estimator": args.estimator, "preview": args.preview,
-                           "wind": wind.description, "t_end_s": args.t_end, "solver": args.solver}
+                           "wind": wind.description, "t_end_s": args.t_end, "solver": args.solver, "grid": grid,
+                           "horizon_stages": settings.nmpc.horizon_steps}
     results = {}
     for name in which:
         bar = tqdm(total=round(args.t_end / args.sample_time), desc=f"{name} vs {args.plant}", unit="sample", leave=False,

@@ -37,7 +37,13 @@ Solvers (``NmpcSettings.solver``):
 - ``rti``: the real-time iteration, one SQP step of CasADi's ``sqpmethod`` (Gauss-Newton Hessian) from
   the shifted solution, its QP solved by HPIPM on the stage structure (or qrqp / OSQP); it
   succeeds whenever its step is finite. Its work per sample is fixed, which is what bounds the
-  worst-case solve time.
+  worst-case solve time. Its QP costs about (n_x + n_u)^3 per stage, with the collocation points
+  among the stage's variables; the graded grid of :func:`graded_stages` (the same 2 s in 16
+  stages, the later ones four samples long) is what makes it real-time.
+
+Stages may be longer than a sample (``NmpcSettings.stage_lengths``): the preview is read at the
+stage starts, a long stage's cost terms weigh as many samples as it spans, and the warm start
+interpolates the previous plan in time.
 
 A failed solve raises :class:`MpcSolveError` (an :class:`~wecs_ocp.errors.MpcError`) that names
 the violated constraints and carries the fallback: the previous plan shifted by one stage.
@@ -168,6 +174,22 @@ class NmpcSettings:
     @property
     def horizon(self) -> float:
         return self.sample_time * float(np.sum(self.stage_samples))
+
+
+def graded_stages(horizon_samples: int, fine: int = 8, factor: int = 4) -> tuple[int, ...]:
+    """Stage lengths (samples) of a graded horizon for :attr:`NmpcSettings.stage_lengths`.
+
+    ``fine`` one-sample stages, then stages of ``factor`` samples up to ``horizon_samples`` (the
+    last one shorter if it does not divide). The default, for the 40-sample (2 s) horizon:
+    8 x 1 + 8 x 4, 16 stages instead of 40; the real-time iteration's grid (its QP, most of its
+    time, grows with the number of stages).
+    """
+    if horizon_samples < 1 or fine < 0 or factor < 1:
+        raise ParameterError(f"graded_stages: need horizon_samples >= 1, fine >= 0, factor >= 1; "
+                             f"got {horizon_samples}, {fine}, {factor}")
+    head = min(fine, horizon_samples)
+    full, rest = divmod(horizon_samples - head, factor)
+    return (1,) * head + (factor,) * full + ((rest,) if rest else ())
 
 
 @dataclass(frozen=True)
