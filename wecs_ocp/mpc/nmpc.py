@@ -385,7 +385,8 @@ class NmpcController:
         traj = np.vstack([body[0, :nx], body[:, nxs:nxs + nx * d].reshape(N * d, nx)])
         at = lambda t: np.array([np.interp(t, times, traj[:, i]) for i in range(nx)]).T   # noqa: E731
         new_starts = starts + s.sample_time
-        running = np.minimum(np.searchsorted(starts, new_starts, side="right") - 1, N - 1)
+        first = np.concatenate([[0], np.cumsum(s.stage_samples)[:-1]])   # in samples: exact, not rounded
+        running = np.minimum(np.searchsorted(first, first + 1, side="right") - 1, N - 1)
         volts, slacks = body[running, nxs + nx * d], body[running, nxs + nx * d + 1]
         guess = np.empty_like(body)
         guess[:, :nx] = at(new_starts)
