@@ -6,7 +6,7 @@ import pytest
 
 from wecs_ocp.errors import MpcError, ParameterError
 from wecs_ocp.mpc.closed_loop import ClosedLoopSettings, metrics, run_closed_loop
-from wecs_ocp.mpc.nmpc import MpcSolveError, NmpcController, NmpcSettings
+from wecs_ocp.mpc.nmpc import MpcSolveError, NmpcController, NmpcSettings, graded_stages
 from wecs_ocp.wind import step, turbulence
 
 SETTINGS = NmpcSettings(horizon_steps=30, collocation_degree=2)
@@ -151,3 +151,13 @@ def test_longer_stages_keep_the_plan_on_the_models_trajectory(cmodel):
         assert xk[cmodel.index("omega_r")] == pytest.approx(st.plan_x[k + 1, cmodel.index("omega_r")], abs=tol), k
     with pytest.raises(ParameterError, match="stage_lengths"):
         NmpcSettings(horizon_steps=12, stage_lengths=(1,) * 11)
+
+
+def test_graded_stages_cover_the_horizon():
+    assert graded_stages(40) == (1,) * 8 + (4,) * 8
+    assert graded_stages(41) == (1,) * 8 + (4,) * 8 + (1,)
+    assert graded_stages(5) == (1,) * 5
+    for n in (2, 9, 17, 40, 63):
+        assert sum(graded_stages(n, fine=3, factor=5)) == n
+    with pytest.raises(ParameterError, match="graded_stages"):
+        graded_stages(0)
