@@ -17,7 +17,7 @@ the rated-power equilibrium. Five controllers in the same run:
   rterm is on inputs only) and the rotor-speed soft limit (inactive here);
 - ``wecs-ocp fatrop``: the same NLP solved to convergence by fatrop on its stage structure;
 - ``IPOPT graded``: our IPOPT solve on the graded grid (:func:`~wecs_ocp.mpc.nmpc.graded_stages`:
-  the same 2 s in 8 one-sample and 8 four-sample stages);
+  the same 2 s in 4 one-sample and 9 four-sample stages);
 - ``wecs-ocp RTI``: the real-time iteration, one SQP iteration per sample (``sqpmethod``,
   Gauss-Newton Hessian, HPIPM on the stage structure) on the graded grid; the real-time controller;
 - ``RTI 40 stages``: the same on the uniform grid of the IPOPT solve (session 4's real-time iteration);

@@ -35,5 +35,5 @@ def test_the_real_time_iteration_runs_on_the_graded_grid(capsys):
     code = main(["mpc", "--t-end", "0.5", "--plant", "model", "--controller", "mpc", "--solver", "rti", "--json"])
     assert code == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["grid"] == "graded" and out["horizon_stages"] == 16 and out["horizon_s"] == 2.0
+    assert out["grid"] == "graded" and out["horizon_stages"] == 13 and out["horizon_s"] == 2.0
     assert out["mpc"]["iterations_median"] == 1 and out["mpc"]["fallbacks"] == 0

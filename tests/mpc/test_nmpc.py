@@ -154,9 +154,9 @@ def test_longer_stages_keep_the_plan_on_the_models_trajectory(cmodel):
 
 
 def test_graded_stages_cover_the_horizon():
-    assert graded_stages(40) == (1,) * 8 + (4,) * 8
-    assert graded_stages(41) == (1,) * 8 + (4,) * 8 + (1,)
-    assert graded_stages(5) == (1,) * 5
+    assert graded_stages(40) == (1,) * 4 + (4,) * 9
+    assert graded_stages(41) == (1,) * 4 + (4,) * 9 + (1,)
+    assert graded_stages(3) == (1,) * 3
     for n in (2, 9, 17, 40, 63):
         assert sum(graded_stages(n, fine=3, factor=5)) == n
     with pytest.raises(ParameterError, match="graded_stages"):

@@ -33,7 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--solver", choices=("ipopt", "fatrop", "rti"), default="ipopt",
                    help="full IPOPT solve (default), full fatrop solve, or the real-time iteration (one SQP step, HPIPM)")
     p.add_argument("--grid", choices=("uniform", "graded"), default=None,
-                   help="stage grid: every stage one sample (default for ipopt and fatrop), or 8 one-sample stages "
+                   help="stage grid: every stage one sample (default for ipopt and fatrop), or 4 one-sample stages "
                         "then stages of 4 samples (default for rti)")
     p.add_argument("--plot", metavar="DIR", default=None, help="write time-series figures (PNG) to the folder DIR")
     add_turbine(p)

@@ -38,8 +38,8 @@ Solvers (``NmpcSettings.solver``):
   the shifted solution, its QP solved by HPIPM on the stage structure (or qrqp / OSQP); it
   succeeds whenever its step is finite. Its work per sample is fixed, which is what bounds the
   worst-case solve time. Its QP costs about (n_x + n_u)^3 per stage, with the collocation points
-  among the stage's variables; the graded grid of :func:`graded_stages` (the same 2 s in 16
-  stages, the later ones four samples long) is what makes it real-time.
+  among the stage's variables; the graded grid of :func:`graded_stages` (the same 2 s in 13
+  stages, all but the first four of them four samples long) is what makes it real-time.
 
 Stages may be longer than a sample (``NmpcSettings.stage_lengths``): the preview is read at the
 stage starts, a long stage's cost terms weigh as many samples as it spans, and the warm start
@@ -176,13 +176,14 @@ class NmpcSettings:
         return self.sample_time * float(np.sum(self.stage_samples))
 
 
-def graded_stages(horizon_samples: int, fine: int = 8, factor: int = 4) -> tuple[int, ...]:
+def graded_stages(horizon_samples: int, fine: int = 4, factor: int = 4) -> tuple[int, ...]:
     """Stage lengths (samples) of a graded horizon for :attr:`NmpcSettings.stage_lengths`.
 
     ``fine`` one-sample stages, then stages of ``factor`` samples up to ``horizon_samples`` (the
     last one shorter if it does not divide). The default, for the 40-sample (2 s) horizon:
-    8 x 1 + 8 x 4, 16 stages instead of 40; the real-time iteration's grid (its QP, most of its
-    time, grows with the number of stages).
+    4 x 1 + 9 x 4, 13 stages instead of 40; the real-time iteration's grid (its QP, most of its
+    time, grows with the number of stages). In the benchmark (16 m/s, control-model plant) it
+    was also the best of 8 x 1 + 8 x 4, 6 x 1 + 9 x 4 + 2 and 8 x 1 + 4 x 8 in closed-loop cost.
     """
     if horizon_samples < 1 or fine < 0 or factor < 1:
         raise ParameterError(f"graded_stages: need horizon_samples >= 1, fine >= 0, factor >= 1; "
