@@ -19,10 +19,12 @@ control model as the plant (smoke test).
 ``--out``); ``--merge`` then joins their tables. The tables are rewritten after every wind and
 seed, so a stopped study keeps what it ran.
 
-Cost here: about 17 CPU-minutes per wind and seed for the four controllers, about 8 for
-``--controllers mpc pi`` (each 50 ms sample of the dq plant about 80 ms of integration per
-controller, the IPOPT solve about 30 ms, the RTI 10 ms); three processes on two cores took 15 min
-per wind and seed for mpc and pi.
+Cost here (session 5, the plant at BDF order 2): about 13 CPU-minutes per wind and seed for
+``--controllers mpc pi`` (each 50 ms sample of the dq plant about 110 ms of integration per
+controller, the IPOPT solve about 90 ms), 8 more for ``mpc-preview``; five processes on two
+cores took about 30 min per wind and seed for mpc and pi. The README's table:
+``--controllers mpc pi`` per wind (``--winds W --out DIR``), ``--controllers mpc-preview`` per
+wind and seed list, then ``--merge``.
 """
 from __future__ import annotations
 
