@@ -384,7 +384,9 @@ class NmpcController:
         starts, lengths = s.stage_starts, s.sample_time * s.stage_samples
         times = np.concatenate([[0.0], (starts[:, None] + self._tau[None, 1:] * lengths[:, None]).ravel()])
         traj = np.vstack([body[0, :nx], body[:, nxs:nxs + nx * d].reshape(N * d, nx)])
-        at = lambda t: np.array([np.interp(t, times, traj[:, i]) for i in range(nx)]).T   # noqa: E731
+
+        def at(t: np.ndarray) -> np.ndarray:   # the previous plan's states at the times t, (len(t), nx)
+            return np.array([np.interp(t, times, traj[:, i]) for i in range(nx)]).T
         new_starts = starts + s.sample_time
         first = np.concatenate([[0], np.cumsum(s.stage_samples)[:-1]])   # in samples: exact, not rounded
         running = np.minimum(np.searchsorted(first, first + 1, side="right") - 1, N - 1)
