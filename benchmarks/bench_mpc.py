@@ -1,6 +1,9 @@
 """Benchmark: NMPC solve time per sample, against do-mpc on the same problem, and the RTI mode.
 
-Run on demand (not a test):  python benchmarks/bench_mpc.py [--t-end 6]
+Run on demand (not a test):  python benchmarks/bench_mpc.py [--t-end 6] [--rti-grids]
+
+``--rti-grids`` runs only the real-time iteration on four graded grids (fine one-sample stages,
+then longer ones), the comparison behind ``graded_stages``' default.
 
 Scenario: the control model as the plant (so that every solver sees the same states; RK4, 2 ms
 steps), full-state feedback, persistence of the true hub wind, IEC normal turbulence at 16 m/s,
@@ -184,10 +187,39 @@ def run(quick: bool) -> list[dict]:
                    "20 % of the sample time", 0.2 * TS, target=1.0)]
 
 
+def compare_rti_grids(t_end: float) -> int:
+    """The RTI's solve time and closed-loop cost on graded grids (fine stages, longer-stage factor)."""
+    turbine = load_turbine()
+    model = control_model(turbine)
+    wind = turbulence(16.0, t_end + 1.0, seed=1, hub_height=turbine.turbine.hub_height, ti=0.14, dt=TS)
+    n, plant = int(round(t_end / TS)), ModelPlant(model, TS)
+    P_r, V = model.params["rated_power"], model.params["voltage_limit"]
+    print(f"{'grid':>22s} {'stages':>7s} {'median ms':>10s} {'max ms':>8s} {'cl cost':>9s}")
+    for fine, factor in ((8, 4), (6, 4), (4, 4), (8, 8)):
+        stages = graded_stages(N, fine, factor)
+        ctl = NmpcController(model, NmpcSettings(sample_time=TS, horizon_steps=len(stages), stage_lengths=stages,
+                                                 collocation_degree=2, solver="rti"))
+
+        def step(x, v, u_prev, ctl=ctl):  # noqa: ANN001, ANN202
+            try:
+                st = ctl.step(x, v)
+                return st.u, st.iterations, True
+            except MpcSolveError as exc:
+                return exc.fallback.u if exc.fallback else u_prev, 0, False
+        t, _, pw, mv, _ = closed_loop(step, plant, model, wind, n)
+        cost = np.sum(((pw - P_r) / P_r) ** 2) + 1e-2 * np.sum((mv / V) ** 2)
+        print(f"{f'{fine} x 1 + {factor}-sample':>22s} {len(stages):7d} {np.median(t) * 1e3:10.2f} {np.max(t) * 1e3:8.2f} "
+              f"{cost:9.3f}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--t-end", type=float, default=6.0, help="closed-loop duration, s (default 6)")
+    ap.add_argument("--rti-grids", action="store_true", help="only the RTI, on four graded grids")
     args = ap.parse_args(argv)
+    if args.rti_grids:
+        return compare_rti_grids(args.t_end)
     rows, model, settings = measure(args.t_end)
     n = int(round(args.t_end / TS))
     P_r, V = model.params["rated_power"], model.params["voltage_limit"]
