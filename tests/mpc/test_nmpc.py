@@ -161,3 +161,21 @@ def test_graded_stages_cover_the_horizon():
         assert sum(graded_stages(n, fine=3, factor=5)) == n
     with pytest.raises(ParameterError, match="graded_stages"):
         graded_stages(0)
+
+
+def test_repeated_fallbacks_walk_the_graded_plan_one_sample_at_a_time(cmodel):
+    """Each failed solve falls back to the plan moved on by one sample: on the graded grid
+    (4 one-sample stages, then 4-sample stages) the voltages applied after 1..6 failures are
+    those of stages 1, 2, 3, 4, 4, 4 of the last plan (samples 5 and 6 lie in stage 4)."""
+    stages = graded_stages(12)
+    ctl = NmpcController(cmodel, NmpcSettings(horizon_steps=len(stages), stage_lengths=stages, collocation_degree=2))
+    x, _ = cmodel.steady_state(16.0, power=750e3)
+    plan = ctl.step(x, 18.0).plan_u
+    bad = x.copy()
+    bad[cmodel.index("pitch")] = cmodel.params["pitch_max"] + 0.1
+    applied = []
+    for _ in range(6):
+        with pytest.raises(MpcSolveError) as info:
+            ctl.step(bad, 18.0)
+        applied.append(info.value.fallback.u)
+    assert applied == pytest.approx(plan[[1, 2, 3, 4, 4, 4]])

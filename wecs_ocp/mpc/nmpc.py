@@ -314,6 +314,10 @@ class NmpcController:
         self._lbx, self._ubx = np.array(lbx), np.array(ubx)
         self._lbg, self._ubg = np.array(lbg), np.array(ubg)
         self._gnames, self._wnames = names, wnames
+        # for each stage, the node at or before the time one sample after its start (in whole
+        # samples, so exact): where the plan stands one sample on
+        nodes = np.concatenate([[0], np.cumsum(s.stage_samples)])
+        self._next_node = np.searchsorted(nodes, nodes[:-1] + 1, side="right") - 1
         self._nxs = nx + 1                      # the stage state
         self._stage = nx + 1 + 2 + nx * d       # variables per stage
         self._gstage = nx + 1 + nx * d + 2      # constraints per stage
@@ -388,8 +392,7 @@ class NmpcController:
         def at(t: np.ndarray) -> np.ndarray:   # the previous plan's states at the times t, (len(t), nx)
             return np.array([np.interp(t, times, traj[:, i]) for i in range(nx)]).T
         new_starts = starts + s.sample_time
-        first = np.concatenate([[0], np.cumsum(s.stage_samples)[:-1]])   # in samples: exact, not rounded
-        running = np.minimum(np.searchsorted(first, first + 1, side="right") - 1, N - 1)
+        running = np.minimum(self._next_node, N - 1)
         volts, slacks = body[running, nxs + nx * d], body[running, nxs + nx * d + 1]
         guess = np.empty_like(body)
         guess[:, :nx] = at(new_starts)
@@ -406,8 +409,9 @@ class NmpcController:
         last = self._last
         if last is None:
             return None
-        plan_u = np.concatenate([last.plan_u[1:], last.plan_u[-1:]])
-        plan_x = np.vstack([last.plan_x[1:], last.plan_x[-1:]])
+        # moved on by one sample, as the warm start (on the uniform grid: shifted by one stage)
+        plan_u = last.plan_u[np.minimum(self._next_node, len(last.plan_u) - 1)]
+        plan_x = np.vstack([last.plan_x[self._next_node], last.plan_x[-1:]])
         return MpcStep(u=float(plan_u[0]), plan_x=plan_x, plan_u=plan_u, status="fallback: shifted plan",
                        success=False, iterations=0, solve_time=0.0, cost=float("nan"), fallback=True)
 
