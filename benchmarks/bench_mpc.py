@@ -66,8 +66,7 @@ def closed_loop(step, plant, model, wind, n):  # noqa: ANN001, ANN201
     return np.array(times), np.array(iters), np.array(power), np.array(moves), fails
 
 
-def ours(model, solver, qp_solver="hpipm", graded=False):  # noqa: ANN001, ANN201
-    stages = graded_stages(N) if graded else None
+def ours(model, solver, qp_solver="hpipm", stages=None):  # noqa: ANN001, ANN201
     ctl = NmpcController(model, NmpcSettings(sample_time=TS, horizon_steps=len(stages) if stages else N,
                                              stage_lengths=stages, collocation_degree=2, solver=solver,
                                              qp_solver=qp_solver))
@@ -163,10 +162,10 @@ def measure(t_end: float) -> tuple[dict[str, tuple], object, NmpcSettings]:
     rows = {"wecs-ocp IPOPT": closed_loop(ours(model, "ipopt")[1], plant, model, wind, n),
             "do-mpc IPOPT": closed_loop(do_mpc_controller(model, settings), plant, model, wind, n),
             "wecs-ocp fatrop": closed_loop(ours(model, "fatrop")[1], plant, model, wind, n),
-            "IPOPT graded": closed_loop(ours(model, "ipopt", graded=True)[1], plant, model, wind, n),
-            "wecs-ocp RTI": closed_loop(ours(model, "rti", "hpipm", graded=True)[1], plant, model, wind, n),
+            "IPOPT graded": closed_loop(ours(model, "ipopt", stages=graded_stages(N))[1], plant, model, wind, n),
+            "wecs-ocp RTI": closed_loop(ours(model, "rti", "hpipm", graded_stages(N))[1], plant, model, wind, n),
             "RTI 40 stages": closed_loop(ours(model, "rti", "hpipm")[1], plant, model, wind, n),
-            "RTI qrqp": closed_loop(ours(model, "rti", "qrqp", graded=True)[1], plant, model, wind, n)}
+            "RTI qrqp": closed_loop(ours(model, "rti", "qrqp", graded_stages(N))[1], plant, model, wind, n)}
     return rows, model, settings
 
 
@@ -187,29 +186,24 @@ def run(quick: bool) -> list[dict]:
                    "20 % of the sample time", 0.2 * TS, target=1.0)]
 
 
+def closed_loop_cost(power, moves, model, settings: NmpcSettings) -> float:  # noqa: ANN001
+    """The realised cost sum_k w_P ((P_k - P_rated) / P_rated)^2 + w_du ((u_k - u_{k-1}) / V_lim)^2."""
+    P_r, V = model.params["rated_power"], model.params["voltage_limit"]
+    return float(settings.w_power * np.sum(((power - P_r) / P_r) ** 2) + settings.w_voltage_move * np.sum((moves / V) ** 2))
+
+
 def compare_rti_grids(t_end: float) -> int:
     """The RTI's solve time and closed-loop cost on graded grids (fine stages, longer-stage factor)."""
     turbine = load_turbine()
     model = control_model(turbine)
     wind = turbulence(16.0, t_end + 1.0, seed=1, hub_height=turbine.turbine.hub_height, ti=0.14, dt=TS)
     n, plant = int(round(t_end / TS)), ModelPlant(model, TS)
-    P_r, V = model.params["rated_power"], model.params["voltage_limit"]
     print(f"{'grid':>22s} {'stages':>7s} {'median ms':>10s} {'max ms':>8s} {'cl cost':>9s}")
     for fine, factor in ((8, 4), (6, 4), (4, 4), (8, 8)):
         stages = graded_stages(N, fine, factor)
-        ctl = NmpcController(model, NmpcSettings(sample_time=TS, horizon_steps=len(stages), stage_lengths=stages,
-                                                 collocation_degree=2, solver="rti"))
-
-        def step(x, v, u_prev, ctl=ctl):  # noqa: ANN001, ANN202
-            try:
-                st = ctl.step(x, v)
-                return st.u, st.iterations, True
-            except MpcSolveError as exc:
-                return exc.fallback.u if exc.fallback else u_prev, 0, False
-        t, _, pw, mv, _ = closed_loop(step, plant, model, wind, n)
-        cost = np.sum(((pw - P_r) / P_r) ** 2) + 1e-2 * np.sum((mv / V) ** 2)
+        t, _, pw, mv, _ = closed_loop(ours(model, "rti", "hpipm", stages)[1], plant, model, wind, n)
         print(f"{f'{fine} x 1 + {factor}-sample':>22s} {len(stages):7d} {np.median(t) * 1e3:10.2f} {np.max(t) * 1e3:8.2f} "
-              f"{cost:9.3f}")
+              f"{closed_loop_cost(pw, mv, model, NmpcSettings()):9.3f}")
     return 0
 
 
@@ -222,12 +216,12 @@ def main(argv: list[str] | None = None) -> int:
         return compare_rti_grids(args.t_end)
     rows, model, settings = measure(args.t_end)
     n = int(round(args.t_end / TS))
-    P_r, V = model.params["rated_power"], model.params["voltage_limit"]
+    P_r = model.params["rated_power"]
     print(f"{n} samples of {TS * 1e3:g} ms, horizon {N} ({N * TS:g} s), 16 m/s TI 0.14 seed 1, control-model plant")
     print(f"{'controller':16s} {'median ms':>10s} {'max ms':>9s} {'median/Ts':>10s} {'max/Ts':>8s} {'iters':>6s} "
           f"{'fails':>6s} {'cl cost':>9s} {'P rms kW':>9s}")
     for name, (t, it, pw, mv, fails) in rows.items():
-        cost = settings.w_power * np.sum(((pw - P_r) / P_r) ** 2) + settings.w_voltage_move * np.sum((mv / V) ** 2)
+        cost = closed_loop_cost(pw, mv, model, settings)
         print(f"{name:16s} {np.median(t) * 1e3:10.2f} {np.max(t) * 1e3:9.1f} {np.median(t) / TS:10.2f} "
               f"{np.max(t) / TS:8.2f} {np.median(it):6.0f} {fails:6d} {cost:9.3f} {np.sqrt(np.mean((pw - P_r) ** 2)) / 1e3:9.1f}")
     ratio = np.median(rows["do-mpc IPOPT"][0]) / np.median(rows["wecs-ocp IPOPT"][0])
