@@ -29,8 +29,9 @@ Formulation (one NLP built once, re-solved each sample with new parameters):
 
 Solvers (``NmpcSettings.solver``):
 
-- ``ipopt``: warm start from the previous solution shifted by one stage (the last stage
-  repeated) and its multipliers, with IPOPT's ``warm_start_init_point``; when that solve fails,
+- ``ipopt``: warm start from the previous solution moved on by one sample (on the uniform grid
+  shifted by one stage, the last stage repeated) and its multipliers, with IPOPT's
+  ``warm_start_init_point``; when that solve fails,
   one retry from the same guess with IPOPT's default (cold) barrier start, within the same step;
 - ``fatrop``: the same NLP by fatrop with the stage structure given; it takes the shifted
   primal guess but no multipliers, so it needs more iterations than IPOPT here;
@@ -46,7 +47,7 @@ stage starts, a long stage's cost terms weigh as many samples as it spans, and t
 interpolates the previous plan in time.
 
 A failed solve raises :class:`MpcSolveError` (an :class:`~wecs_ocp.errors.MpcError`) that names
-the violated constraints and carries the fallback: the previous plan shifted by one stage.
+the violated constraints and carries the fallback: the previous plan moved on by one sample.
 """
 from __future__ import annotations
 
