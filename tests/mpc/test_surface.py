@@ -27,6 +27,23 @@ def test_elastic_surface_matches_the_dq_trim(turbine, cmodel, wind, pitch_deg):
     assert loads["pitch_moment"] == pytest.approx(op.value("pitch1.torque_blade"), rel=2e-2, abs=150.0)
 
 
+def test_surface_holds_at_the_pitch_of_a_gust(turbine, cmodel):
+    """At 25 m/s and 34 deg (the pitch a gust at 20 m/s took the MPC to) the surface still gives
+    the dq plant's steady torque and thrust. The grid stopped at 28 deg up to session 5; its
+    polynomial's extrapolation over-predicted the power there by 30 %. The dq trim does not
+    converge from its default guess this far out, so it is continued from 20 m/s, 20 deg."""
+    model = build_model(turbine, "dq", pitch_input="angle")
+    op = steady_state(model, 20.0, np.radians(20.0))
+    for wind, pitch_deg in ((22.0, 26.0), (24.0, 31.0), (25.0, 34.0)):
+        op = steady_state(model, wind, np.radians(pitch_deg), guess=op)
+    r = model.blade.section_radius
+    torque = sum(op.value(f"blade{b}.s{i}.f_tangential") * r[i - 1] for b in (1, 2, 3) for i in (1, 2, 3))
+    thrust = sum(op.value(f"blade{b}.s{i}.f_axial") for b in (1, 2, 3) for i in (1, 2, 3))
+    loads = cmodel.surface.loads(25.0, op.value("hub.omega"), np.radians(34.0))
+    assert loads["torque"] == pytest.approx(torque, rel=1e-2)
+    assert loads["thrust"] == pytest.approx(thrust, rel=1e-2)
+
+
 def test_rigid_blades_overpredict_pitch_authority(turbine, cmodel):
     """Why the surface is elastic: at 16 m/s the rigid rotor loses power with pitch several times faster."""
     from wecs_ocp.mpc.surface import aero_surface

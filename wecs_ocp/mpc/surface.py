@@ -82,8 +82,8 @@ class AeroSurface:
     def casadi(self) -> ca.Function:
         """``surface(tsr, pitch) -> (cp, ct, cm)``: the polynomials as an SX Function (exact derivatives).
 
-        Outside the grid's box the polynomials extrapolate: keep the tip-speed ratio and the
-        pitch inside it (the MPC bounds the pitch)."""
+        Outside the grid's box the polynomials extrapolate and soon go wrong; the default box
+        (tip-speed ratio 4.5-13.5, pitch -2 to 40 deg) holds rated power from 12 to about 30 m/s."""
         lam, beta = ca.SX.sym("tsr"), ca.SX.sym("pitch")
         u, v = self._unit(lam, beta)
         outs = [_chebyshev_2d(self.coefficients[k], u, v) for k in COEFFICIENTS]
@@ -169,7 +169,10 @@ def aero_surface(turbine: Turbine, *, elastic: bool = True, tsr: np.ndarray | No
         50 rpm; below 4.5 the elastic blade has a fold (two torsion solutions) that no smooth
         surface follows).
     pitch_deg : array (deg), optional
-        Pitch angles of the grid (default -2 to 28 deg in 1 deg steps).
+        Pitch angles of the grid (default -2 to 40 deg in 1 deg steps: rated power up to about
+        30 m/s, the gusts included; up to session 5 the grid stopped at 28 deg, and the
+        polynomial's extrapolation beyond it over-predicted the power at 34 deg by 30 % against
+        the BEM, where the 20 m/s, seed-2 closed loop lost its wind estimate).
     degree : (int, int)
         Polynomial degree in tip-speed ratio and pitch.
     omega_ref : float (rad/s), optional
@@ -185,7 +188,7 @@ def aero_surface(turbine: Turbine, *, elastic: bool = True, tsr: np.ndarray | No
         A grid not longer than the degree, or not increasing.
     """
     lam = np.arange(4.5, 13.51, 0.5) if tsr is None else np.asarray(tsr, dtype=float)
-    pdeg = np.arange(-2.0, 28.01, 1.0) if pitch_deg is None else np.asarray(pitch_deg, dtype=float)
+    pdeg = np.arange(-2.0, 40.01, 1.0) if pitch_deg is None else np.asarray(pitch_deg, dtype=float)
     if len(lam) <= degree[0] or len(pdeg) <= degree[1] or np.any(np.diff(lam) <= 0) or np.any(np.diff(pdeg) <= 0):
         raise ParameterError(f"aero_surface: need increasing grids longer than the degree {degree}, got "
                              f"{len(lam)} tip-speed ratios and {len(pdeg)} pitch angles")
