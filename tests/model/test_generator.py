@@ -20,6 +20,7 @@ from wecs_ocp.model.drivetrain.testbench import (
     dq_to_abc,
     drivetrain_on_grid,
     generator_on_grid,
+    pull_out_slip,
     steady_state,
     torque_slip_curve,
 )
@@ -92,6 +93,13 @@ def test_breakdown_torque_matches_the_thevenin_formula(turbine):
     mot = minimize_scalar(lambda s: -torque(s), bounds=(0.001, 0.05), method="bounded", options={"xatol": 1e-7})
     assert gen.fun == pytest.approx(T_gen, rel=1e-3)
     assert -mot.fun == pytest.approx(T_mot, rel=1e-3)
+
+
+def test_pull_out_slip_gives_the_thevenin_breakdown_torque(turbine):
+    s = pull_out_slip(turbine)
+    T_gen, _ = breakdown(turbine)
+    assert -0.02 < s < -0.005
+    assert float(torque_slip_curve(turbine, np.array([s]))["torque_nm"][0]) == pytest.approx(T_gen, rel=1e-3)
 
 
 def test_rated_point_near_the_paper(turbine):

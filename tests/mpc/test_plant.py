@@ -18,6 +18,25 @@ def test_initial_state_at_a_high_pitch_holds_its_power(turbine):
     assert p0 == pytest.approx(turbine.turbine.rated_power, rel=0.01)
 
 
+def test_initial_state_is_on_the_generators_stable_branch(turbine):
+    """At 22.34 m/s and 24.885 deg (the 20 m/s, seed-1 run's start) Newton from the trim's default
+    guess ends beyond the pull-out slip (700 kW at 338.8 rad/s, session 6); at 24.86 deg it fails
+    instead. The plant's start must be the stable steady state:
+    the generator within its pull-out slip of synchronous, rated power, unchanged one sample on."""
+    from wecs_ocp.model.drivetrain.generator import synchronous_speed
+    from wecs_ocp.model.drivetrain.testbench import pull_out_slip
+
+    plant = SampledPlant(build_model(turbine, "dq", pitch_input="voltage"), 0.05)
+    wind = 22.339550995411987
+    x, command = plant.initial_state(wind, 0.4343313624282386)
+    m0 = plant.sample(x, command, wind)
+    w_s = synchronous_speed(turbine)
+    assert abs(m0.generator_speed / w_s - 1.0) < abs(pull_out_slip(turbine))
+    m1 = plant.sample(plant.step(x, command, wind, wind), command, wind)
+    assert m1.power == pytest.approx(m0.power, rel=1e-4)
+    assert m0.power == pytest.approx(turbine.turbine.rated_power, rel=0.01)
+
+
 def test_full_state_of_the_dq_plant_at_rest_is_the_control_models_steady_state(turbine, cmodel):
     """At 16 m/s and the rated pitch the dq plant (flexible blades, gearbox, dq generator) is
     steady; its states mapped onto the control model's (the blade modes by mass-weighted

@@ -19,9 +19,10 @@ import numpy as np
 
 from ..errors import ParameterError, SimulationError, TrimError
 from ..guards import check_finite
-from ..linear.trim import operating_point, steady_state
+from ..linear.trim import OperatingPoint, operating_point, steady_state
 from ..model.drivetrain.gearbox import equivalent_lss_stiffness
 from ..model.drivetrain.generator import synchronous_speed
+from ..model.drivetrain.testbench import pull_out_slip
 from ..model.structure.beam import relative_displacement_map
 from ..model.structure.blade import blade_structure
 from ..model.structure.reduced import blade_mode
@@ -128,10 +129,7 @@ class SampledPlant:
         m = self.model
         angle = m if m.pitch_input == "angle" else build_model(m.turbine, m.preset.name, pitch_input="angle",
                                                                shear_exponent=m.shear_exponent)
-        try:
-            op = steady_state(angle, wind, pitch)
-        except TrimError:   # far from the default guess (high pitch): start from the scheduled operating point
-            op = steady_state(angle, wind, pitch, guess=operating_point(angle, wind))
+        op = _stable_steady_state(angle, wind, pitch)
         if m.pitch_input == "angle":
             return op.x, pitch
         values = dict(zip(angle.dae.state_names, op.x, strict=True))
@@ -228,6 +226,46 @@ def _full_state_map(model: TurbineModel, xs: ca.MX, us: ca.MX, y_all: ca.MX) -> 
                       *[sum(xs[i] for i in idx) / len(idx) for idx in pitch_states])
     return ca.Function("full_state", [xs, us], [full])
 
+
+def _stable_steady_state(model: TurbineModel, wind: float, pitch: float) -> OperatingPoint:
+    """The trim at (wind, pitch) on the generator's stable branch.
+
+    Newton from the trim's default guess (slip -0.1 %) can end beyond the generator's pull-out
+    slip at high pitch: at 22.34 m/s and 24.885 deg it found a steady state at 700 kW with the
+    generator at 338.8 rad/s (slip -7.8 %, against the pull-out's -0.94 %), which the plant
+    cannot hold; the closed loop started from it (session 6) went into a 2.5 MW power swing and
+    the EKF's wind estimate fell from 22 to 10 m/s. Then, or when Newton fails, the trim is
+    continued along the rated-power schedule from 16 m/s (or the wind itself, if lower) and
+    finally moved to the pitch asked for.
+
+    Raises
+    ------
+    TrimError
+        No steady state on the stable branch was found.
+    """
+    limit = pull_out_slip(model.turbine)
+    slip = model.signals["slip"]
+
+    def stable(op: OperatingPoint) -> bool:
+        return abs(op.value(slip)) < abs(limit)
+
+    try:
+        op = steady_state(model, wind, pitch)
+        if stable(op):
+            return op
+    except TrimError:
+        pass
+    w = min(wind, 16.0)
+    op = operating_point(model, w)
+    while w < wind:
+        w = min(wind, w + 2.0)
+        op = steady_state(model, w, op.pitch, power=model.turbine.turbine.rated_power, guess=op)
+    op = steady_state(model, wind, pitch, guess=op)
+    if not stable(op):
+        raise TrimError(f"plant trim at {wind:g} m/s, pitch {np.degrees(pitch):.2f} deg: the steady state found has the "
+                        f"generator slip at {op.value(slip):.4f}, beyond the pull-out slip {limit:.4f}; give a wind and "
+                        "pitch nearer the rated-power schedule")
+    return op
 
 class ModelPlant:
     """The control model as the plant (no model mismatch): RK4 with ``steps`` steps per sample.

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import casadi as ca
 import numpy as np
+from scipy.optimize import minimize_scalar
 
 from ...errors import ModelError, SimulationError
 from ...parameters import Turbine
@@ -184,6 +185,17 @@ def torque_slip_curve(turbine: Turbine, slips: np.ndarray, frame: Frame = "dq") 
     torque, current, power = (Y[bench.index("y", f"generator.{k}")] for k in ("torque_e", "stator_current_rms", "power_e"))
     return {"slip": np.asarray(slips, dtype=float), "torque_nm": torque, "stator_current_a": current, "power_w": power}
 
+
+
+def pull_out_slip(turbine: Turbine) -> float:
+    """The generating pull-out (breakdown) slip (-, negative): where the steady torque of
+    :func:`torque_slip_curve` is largest. Beyond it (more negative) the machine has no stable
+    steady state: its torque falls as the slip grows. Bounded Brent search over -0.5 .. -1e-5
+    (about 0.1 s; the paper's machine: -0.94 %, the Kloss estimate R_r / |R_s + j w (L_ls + L_lr)|
+    gives -0.92 %)."""
+    res = minimize_scalar(lambda s: -abs(float(torque_slip_curve(turbine, np.array([s]))["torque_nm"][0])),
+                          bounds=(-0.5, -1e-5), method="bounded", options={"xatol": 1e-6})
+    return float(res.x)
 
 def dq_to_abc(names_dq: list[str], names_abc: list[str], x_dq: np.ndarray, turbine: Turbine, *,
               phase: float = 0.0, theta_m: float = 0.0) -> np.ndarray:
