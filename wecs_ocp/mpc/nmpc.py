@@ -82,9 +82,15 @@ class NmpcSettings:
     collocation_degree : int
         Radau collocation points per stage (2: order 3, 3: order 5).
     w_power, w_voltage_move, w_rate_move, w_tower, w_torsion, w_fine, w_slack : float (-)
-        Cost weights (see the module docstring for the normalisations).
+        Cost weights (see the module docstring for the normalisations). Session 6 tuned w_power
+        (1 -> 10) and w_tower (1e-2 -> 0.3) with the EKF's wind step and the power limit below
+        against the PI on the dq plant (``studies/mpc_tuning.py --session6``, ``docs/mpc.md``).
     power_margin : float (-)
-        Soft upper power limit (1 + margin) x rated.
+        Soft upper power limit (1 + margin) x rated (default 0.3). A protection limit, not the
+        tracking (that is w_power): at 0.1 (sessions 1-5) the power of the dq plant in turbulence
+        is above it a quarter of the time, and the slack's exact (linear) penalty then made the
+        MPC act bang-bang: 20 A current bursts switching sign every sample, each followed by a
+        tower oscillation of about 2 MN m, which doubled the tower-base DEL against the PI.
     rotor_speed_max : float (rad/s)
         Soft limit of the rotor speed (default 2 % over synchronous at the rotor, set by the controller).
     solver : {"ipopt", "fatrop", "rti"}
@@ -123,14 +129,14 @@ class NmpcSettings:
     sample_time: float = 0.05
     horizon_steps: int = 40
     collocation_degree: int = 3
-    w_power: float = 1.0
+    w_power: float = 10.0
     w_voltage_move: float = 1e-2
     w_rate_move: float = 1e-2
-    w_tower: float = 1e-2
+    w_tower: float = 0.3
     w_torsion: float = 1e-3
     w_fine: float = 1e-4
     w_slack: float = 1e2
-    power_margin: float = 0.1
+    power_margin: float = 0.3
     rotor_speed_max: float | None = None
     solver: str = "ipopt"
     qp_solver: str = "hpipm"

@@ -1,0 +1,118 @@
+"""Tuning of the NMPC and its EKF against the PI: one wind and seed, several settings variants.
+
+Each variant changes fields of :class:`~wecs_ocp.mpc.nmpc.NmpcSettings` (``nmpc.NAME=VALUE``) and
+:class:`~wecs_ocp.mpc.estimator.EkfSettings` (``ekf.NAME=VALUE``) from the shipped defaults; every
+variant and the PI run the same IEC turbulence (TI 0.14, rotor-effective wind) against the ``dq`` plant, the
+MPC with the EKF and persistence of its wind estimate. Writes studies/out/mpc_tuning.csv and prints
+the power RMS error, pitch travel and tower-base DEL of each against the PI's.
+
+    python studies/mpc_tuning.py [--wind 16] [--seed 1] [--t-end 60] [--variant LABEL:KEY=VALUE,...] [--out DIR]
+    python studies/mpc_tuning.py --session6      # the sweep of session 6 (docs/mpc.md), about 50 CPU-min
+
+Without ``--variant`` or ``--session6`` it runs the shipped defaults and the PI. ``--fast``: 2 s
+against the control model as the plant (smoke test).
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+from dataclasses import fields, replace
+from pathlib import Path
+
+from wecs_ocp import load_turbine
+from wecs_ocp.mpc.closed_loop import ClosedLoopSettings, metrics, run_closed_loop
+from wecs_ocp.mpc.model import control_model
+from wecs_ocp.wind import rotor_effective, turbulence
+
+OUT = Path(__file__).parent / "out"
+#: the session-6 sweep, against the session-5 settings (soft power limit at 1.1 x rated, w_power 1,
+#: w_tower 1e-2, the EKF's wind step 0.02 m/s per sample), from which the shipped defaults came
+SESSION6 = [
+    "session 5:nmpc.power_margin=0.1,nmpc.w_power=1,nmpc.w_tower=0.01,ekf.wind_std=0.02",
+    "tower x10:nmpc.power_margin=0.1,nmpc.w_power=1,nmpc.w_tower=0.1,ekf.wind_std=0.02",
+    "tower x100:nmpc.power_margin=0.1,nmpc.w_power=1,nmpc.w_tower=1,ekf.wind_std=0.02",
+    "voltage move x100:nmpc.power_margin=0.1,nmpc.w_power=1,nmpc.w_tower=0.01,nmpc.w_voltage_move=1,ekf.wind_std=0.02",
+    "limit 1.3:nmpc.power_margin=0.3,nmpc.w_power=1,nmpc.w_tower=0.01,ekf.wind_std=0.02",
+    "limit 1.3, power x3:nmpc.power_margin=0.3,nmpc.w_power=3,nmpc.w_tower=0.01,ekf.wind_std=0.02",
+    "limit 1.3, power x10:nmpc.power_margin=0.3,nmpc.w_power=10,nmpc.w_tower=0.01,ekf.wind_std=0.02",
+    "limit 1.3, power x30:nmpc.power_margin=0.3,nmpc.w_power=30,nmpc.w_tower=0.01,ekf.wind_std=0.02",
+    "limit 1.3, power x10, wind 0.04:nmpc.power_margin=0.3,nmpc.w_power=10,nmpc.w_tower=0.01,ekf.wind_std=0.04",
+    "... tower 0.1:nmpc.power_margin=0.3,nmpc.w_power=10,nmpc.w_tower=0.1,ekf.wind_std=0.04",
+    "... tower 0.3:nmpc.power_margin=0.3,nmpc.w_power=10,nmpc.w_tower=0.3,ekf.wind_std=0.04",
+    "... tower 0.3, wind 0.06:nmpc.power_margin=0.3,nmpc.w_power=10,nmpc.w_tower=0.3,ekf.wind_std=0.06",
+]
+
+
+def parse_variant(text: str) -> tuple[str, dict[str, float], dict[str, float]]:
+    """``LABEL:nmpc.NAME=VALUE,ekf.NAME=VALUE`` -> (label, NmpcSettings changes, EkfSettings changes)."""
+    from wecs_ocp.mpc.estimator import EkfSettings
+    from wecs_ocp.mpc.nmpc import NmpcSettings
+    label, _, body = text.partition(":")
+    known = {"nmpc": {f.name for f in fields(NmpcSettings)}, "ekf": {f.name for f in fields(EkfSettings)}}
+    changes: dict[str, dict[str, float]] = {"nmpc": {}, "ekf": {}}
+    for item in filter(None, body.split(",")):
+        key, eq, value = item.partition("=")
+        group, _, name = key.strip().partition(".")
+        if not eq or group not in known or name not in known[group]:
+            raise ValueError(f"--variant '{text}': '{item}' is not GROUP.NAME=VALUE with GROUP nmpc or ekf and NAME a "
+                             f"field of its settings (nmpc: {', '.join(sorted(known['nmpc']))}; "
+                             f"ekf: {', '.join(sorted(known['ekf']))})")
+        try:
+            changes[group][name] = float(value)
+        except ValueError:
+            raise ValueError(f"--variant '{text}': the value of {key} must be a number, got '{value}'") from None
+    return label.strip() or "default", changes["nmpc"], changes["ekf"]
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--wind", type=float, default=16.0, help="mean hub-height wind, m/s (default 16)")
+    ap.add_argument("--seed", type=int, default=1, help="turbulence seed (default 1)")
+    ap.add_argument("--t-end", type=float, default=60.0, help="duration, s (default 60)")
+    ap.add_argument("--variant", action="append", default=[], metavar="LABEL:KEY=VALUE,...",
+                    help="a settings variant (repeatable), e.g. 'fast wind:ekf.wind_std=0.04,nmpc.w_power=10'")
+    ap.add_argument("--session6", action="store_true", help="run the session-6 sweep (docs/mpc.md)")
+    ap.add_argument("--fast", action="store_true", help="2 s against the control model (smoke test)")
+    ap.add_argument("--out", type=Path, default=OUT)
+    args = ap.parse_args(argv)
+    try:
+        variants = [parse_variant(v) for v in (SESSION6 if args.session6 else []) + args.variant] or [("default", {}, {})]
+    except ValueError as exc:
+        ap.error(str(exc))
+    if not (args.t_end > 0 and args.wind > 0):
+        ap.error("--t-end and --wind must be positive")
+    turbine = load_turbine()
+    model = control_model(turbine)
+    t_end = 2.0 if args.fast else args.t_end
+    base = ClosedLoopSettings(plant="model" if args.fast else "dq")
+    if args.fast:
+        base = replace(base, nmpc=replace(base.nmpc, horizon_steps=10, collocation_degree=2))
+    wind = rotor_effective(turbulence(args.wind, t_end + 1.0, seed=args.seed, hub_height=turbine.turbine.hub_height,
+                                      ti=0.14, dt=base.sample_time), turbine.rotor_radius)
+    rows = []
+    pi = metrics(run_closed_loop(turbine, wind, t_end, "pi", base, model=model))
+    rows.append({"label": "pi", "changes": "", **pi})
+    for label, nm, ek in variants:
+        s = replace(base, nmpc=replace(base.nmpc, **nm), ekf=replace(base.ekf, **ek))
+        m = metrics(run_closed_loop(turbine, wind, t_end, "mpc", s, model=model))
+        rows.append({"label": label, "changes": " ".join(f"{k}={v:g}" for k, v in {**nm, **ek}.items()), **m})
+    args.out.mkdir(parents=True, exist_ok=True)
+    table = args.out / "mpc_tuning.csv"
+    with open(table, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(dict.fromkeys(k for r in rows for k in r)), restval="")
+        w.writeheader()
+        w.writerows(rows)
+    print(f"{args.wind:g} m/s, seed {args.seed}, {t_end:g} s, plant {base.plant}; change against the PI")
+    print(f"{'variant':45s} {'power RMS err (kW)':>20s} {'pitch travel (deg)':>20s} {'tower DEL (MN m)':>20s}")
+    for r in rows:
+        cells = []
+        for k, scale in (("power_rms_error_w", 1e-3), ("pitch_travel_deg", 1.0), ("tower_base_del_nm", 1e-6)):
+            change = "" if r is rows[0] or not pi[k] else f" ({100 * (r[k] / pi[k] - 1):+.0f} %)"
+            cells.append(f"{r[k] * scale:.3g}{change}")
+        print(f"{r['label']:45s} {cells[0]:>20s} {cells[1]:>20s} {cells[2]:>20s}")
+    print(f"written: {table}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
