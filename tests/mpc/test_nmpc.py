@@ -116,7 +116,9 @@ def test_sqp_on_hpipm_converges_to_the_ipopt_optimum(cmodel):
     assert abs(sqp.u - ref.u) < 1e-4 * cmodel.params["voltage_limit"]
     i = cmodel.index("pitch")
     assert np.max(np.abs(sqp.plan_x[:, i] - ref.plan_x[:, i])) < np.radians(1e-3)
-    assert sqp.cost == pytest.approx(ref.cost, rel=1e-5)
+    # sqpmethod stops on absolute tolerances (1e-6): with w_power 10 (session 6) that is 1.1e-5 of
+    # the cost above IPOPT's (tol 1e-8), with 20 or 40 iterations alike
+    assert sqp.cost == pytest.approx(ref.cost, rel=2e-5)
 
 
 def test_settings_reject_unknown_solvers_and_zero_iterations():
