@@ -186,16 +186,16 @@ def torque_slip_curve(turbine: Turbine, slips: np.ndarray, frame: Frame = "dq") 
     return {"slip": np.asarray(slips, dtype=float), "torque_nm": torque, "stator_current_a": current, "power_w": power}
 
 
-
 def pull_out_slip(turbine: Turbine) -> float:
     """The generating pull-out (breakdown) slip (-, negative): where the steady torque of
     :func:`torque_slip_curve` is largest. Beyond it (more negative) the machine has no stable
     steady state: its torque falls as the slip grows. Bounded Brent search over -0.5 .. -1e-5
-    (about 0.1 s; the paper's machine: -0.94 %, the Kloss estimate R_r / |R_s + j w (L_ls + L_lr)|
+    (about 0.1 s; the paper's machine: -0.93 %, the Kloss estimate R_r / |R_s + j w (L_ls + L_lr)|
     gives -0.92 %)."""
     res = minimize_scalar(lambda s: -abs(float(torque_slip_curve(turbine, np.array([s]))["torque_nm"][0])),
                           bounds=(-0.5, -1e-5), method="bounded", options={"xatol": 1e-6})
     return float(res.x)
+
 
 def dq_to_abc(names_dq: list[str], names_abc: list[str], x_dq: np.ndarray, turbine: Turbine, *,
               phase: float = 0.0, theta_m: float = 0.0) -> np.ndarray:
