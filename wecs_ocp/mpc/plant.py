@@ -232,7 +232,7 @@ def _stable_steady_state(model: TurbineModel, wind: float, pitch: float) -> Oper
 
     Newton from the trim's default guess (slip -0.1 %) can end beyond the generator's pull-out
     slip at high pitch: at 22.34 m/s and 24.885 deg it found a steady state at 700 kW with the
-    generator at 338.8 rad/s (slip -7.8 %, against the pull-out's -0.94 %), which the plant
+    generator at 338.8 rad/s (slip -7.8 %, against the pull-out's -0.93 %), which the plant
     cannot hold; the closed loop started from it (session 6) went into a 2.5 MW power swing and
     the EKF's wind estimate fell from 22 to 10 m/s. Then, or when Newton fails, the trim is
     continued along the rated-power schedule from 16 m/s (or the wind itself, if lower) and
@@ -266,6 +266,7 @@ def _stable_steady_state(model: TurbineModel, wind: float, pitch: float) -> Oper
                         f"generator slip at {op.value(slip):.4f}, beyond the pull-out slip {limit:.4f}; give a wind and "
                         "pitch nearer the rated-power schedule")
     return op
+
 
 class ModelPlant:
     """The control model as the plant (no model mismatch): RK4 with ``steps`` steps per sample.
