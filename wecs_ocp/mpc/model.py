@@ -199,13 +199,15 @@ def _view(model: TurbineModel) -> tuple[ca.Function, ca.Function, ca.Function]:
     inputs[dae.index("u", "pitch_voltage")] = u
     inputs[dae.index("u", "grid_voltage")] = 1.0
     args = (0.0, full, ca.SX(0, 1), inputs, ca.SX(0, 1))
-    xdot = dae.function(*args)[0][kept]
-    y = dae.output_function(*args)
+    # common subexpressions eliminated: the assembled DAE repeats the ports' expressions (about
+    # a quarter of the operations), and every NLP of the MPC evaluates these at each stage
+    xdot = ca.cse(dae.function(*args)[0][kept])
     rows = [dae.index("y", model.signals[s]) for s in OUTPUTS.values()]
+    y = ca.cse(dae.output_function(*args)[rows])
     e = dae.energy_function(*args)
     io = ([x, u, wind], ["x", "u", "wind"])
     return (ca.Function("control_ode", io[0], [xdot], io[1], ["xdot"]),
-            ca.Function("control_y", io[0], [y[rows]], io[1], ["y"]),
+            ca.Function("control_y", io[0], [y], io[1], ["y"]),
             ca.Function("control_energy", io[0], list(e[:4]), io[1], ["energy", "dissipation", "external_power", "dHdt"]))
 
 
