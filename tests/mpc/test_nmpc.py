@@ -1,4 +1,5 @@
 """The NMPC: hard constraints, tracking against the PI with no mismatch, determinism, forced infeasibility."""
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -38,10 +39,13 @@ def test_forced_infeasibility_names_the_constraint_and_falls_back(cmodel, nmpc):
     nmpc.step(x, 16.0)   # a plan to fall back on
     bad = x.copy()
     bad[cmodel.index("pitch")] = cmodel.params["pitch_max"] + 0.1   # beyond reach within one sample
+    start = time.perf_counter()
     with pytest.raises(MpcError) as info:
         nmpc.step(bad, 16.0)
+    wall = time.perf_counter() - start
     err = info.value
     assert isinstance(err, MpcSolveError) and err.fallback is not None and err.fallback.fallback
+    assert 0 < err.solve_time <= wall   # the solver calls' clock, without the cold retry's construction
     assert any("pitch" in v for v in err.violations), err.violations
     assert "pitch" in str(err)
 

@@ -263,13 +263,16 @@ class MpcStep:
 
 class MpcSolveError(MpcError):
     """The NLP was infeasible or IPOPT failed; ``violations`` names the violated constraints,
-    ``fallback`` is the shifted previous plan as an :class:`MpcStep` (or None before the first plan)."""
+    ``fallback`` is the shifted previous plan as an :class:`MpcStep` (or None before the first plan),
+    ``solve_time`` the solver calls' wall clock (s), the cold retry's included, its construction not."""
 
-    def __init__(self, message: str, status: str, violations: list[str], fallback: MpcStep | None) -> None:
+    def __init__(self, message: str, status: str, violations: list[str], fallback: MpcStep | None,
+                 solve_time: float = 0.0) -> None:
         super().__init__(message)
         self.status = status
         self.violations = violations
         self.fallback = fallback
+        self.solve_time = solve_time
 
 
 class NmpcController:
@@ -528,7 +531,7 @@ class NmpcController:
             raise MpcSolveError(f"NMPC: the solver returned '{status}' after {iters} iterations; violated: "
                                 + ("; ".join(violations[:4]) or "none at the returned point")
                                 + ". Check the state estimate against the limits, or loosen the hard constraints",
-                                status, violations, fallback)
+                                status, violations, fallback, elapsed)
         Xp, Up = (np.array(v) for v in self._w_fn(w))
         step = MpcStep(u=float(Up[0, 0]), plan_x=Xp.T, plan_u=Up.ravel(), status=status, success=True,
                        iterations=iters, solve_time=elapsed, cost=float(sol["f"]))
