@@ -187,9 +187,8 @@ def aero_damping(turbine: Turbine, winds: Sequence[float], name: str | None = No
     """The table of :func:`compare` at each wind (m/s) for one turbine; ``progress(text)`` after each point."""
     model = model_of(turbine)
     rows: list[ModeDamping] = []
-    op = None
     for w in winds:
-        op = operating_point(model, float(w), guess=op)
+        op = operating_point(model, float(w))
         rows += compare(name or turbine.name, op, named_modes(op), structural_modes(model, op))
         if progress:
             progress(f"{name or turbine.name}: {w:g} m/s done")
