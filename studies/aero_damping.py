@@ -28,7 +28,6 @@ both models (an aerodynamic mode shape differs from the structural one where the
 ``--out`` names the CSV (a directory: ``aero_damping.csv`` in it); ``--json`` writes the table as
 JSON on stdout; progress goes to stderr. ``--fast``: khaouch2016_consistent at 13 m/s only.
 """
-from __future__ import annotations
 
 import argparse
 import csv
