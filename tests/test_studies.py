@@ -139,7 +139,13 @@ def check_dynamic_stall_loop(out: Path) -> None:
     assert imread(out / "dynamic_stall_loop.png").ndim == 3
 
 
-CHECKS = {"structural_convergence": check_structural_convergence, "campbell": check_campbell,
+def check_aero_damping(out: Path) -> None:
+    """khaouch2016_consistent at 13 m/s: the edge and side-side modes damped (tests/test_aero_damping_study.py)."""
+    rows = {r["mode"]: r for r in _rows(out / "aero_damping.csv")}
+    assert all(float(rows[m]["damping_ratio"]) > 0.02 for m in ("1st edge BW", "1st edge FW", "1st tower side-side"))
+
+
+CHECKS = {"aero_damping": check_aero_damping, "structural_convergence": check_structural_convergence, "campbell": check_campbell,
           "modal_analysis": check_modal_analysis, "pi_loop_margins": check_pi_loop_margins,
           "mpc_closed_loop": check_mpc_closed_loop, "mpc_tuning": check_mpc_tuning,
           "dynamic_stall_loop": check_dynamic_stall_loop}
