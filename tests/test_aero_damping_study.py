@@ -10,7 +10,8 @@ import pytest
 
 from wecs_ocp import load_turbine
 from wecs_ocp.model.aero.bem import solve_sections
-from wecs_ocp.model.structure.blade import blade_modes
+from wecs_ocp.model.structure.beam import classical_matrices
+from wecs_ocp.model.structure.blade import blade_modes, blade_structure
 
 STUDY = Path(__file__).parents[1] / "studies" / "aero_damping.py"
 KEYS = {"turbine", "wind_m_s", "rotor_speed_rpm", "pitch_deg", "mode", "frequency_hz", "damping_ratio", "log_decrement",
@@ -45,29 +46,66 @@ def test_one_turbine_one_wind_gives_the_json_keys(study, tmp_path, capsys):
     assert (tmp_path / "t.csv").read_text().splitlines()[0].split(",") == list(study.ModeDamping.__dataclass_fields__)
 
 
-def _section_estimate(turbine, model, op):
-    """sigma_aero (1/s) of the rotating blade's 1st flap mode from the section loads (see the test)."""
+def _variant(air_density: float = 1.0, tower_stiffness: float = 1.0, torsion_stiffness: float = 1.0):
+    """khaouch2016_consistent with its air density, tower bending stiffness and blade torsional stiffness scaled."""
+    t = load_turbine("khaouch2016_consistent")
+    tw, b = t.tower, t.blade
+    return dataclasses.replace(
+        t, environment=dataclasses.replace(t.environment, air_density=t.environment.air_density * air_density),
+        tower=dataclasses.replace(tw, I=tw.I * tower_stiffness, EI_fa=tw.EI_fa * tower_stiffness,
+                                  EI_ss=tw.EI_ss * tower_stiffness),
+        blade=dataclasses.replace(b, J=b.J * torsion_stiffness, GJ=b.GJ * torsion_stiffness))
+
+
+def _flap_rows(study, turbine):
+    """(the study's rows by mode at 13 m/s, the section damping c_i (N s/m), rotor speed (rad/s))."""
+    model = study.model_of(turbine)
+    op = study.operating_point(model, 13.0)
+    rows = {r.mode: r for r in study.compare("variant", op, study.named_modes(op), study.structural_modes(model, op))}
     b, names, y = turbine.blade, model.dae.output_names, op.outputs()
     n = len(b.chord)
-    out = {k: np.array([y[names.index(f"{k.format(i + 1)}")] for i in range(n)])
-           for k in ("windfield.b1.s{}", "blade1.s{}.v_tangential", "blade1.s{}.torsion")}
-    vx, vy, pitch = out["windfield.b1.s{}"], out["blade1.s{}.v_tangential"], op.pitch + out["blade1.s{}.torsion"]
-    rho, dv = turbine.environment.air_density, 1e-3
+
+    def section(name: str) -> np.ndarray:
+        return np.array([y[names.index(name.format(i + 1))] for i in range(n)])
+
+    vx, vy = section("windfield.b1.s{}"), section("blade1.s{}.v_tangential")
+    pitch, rho, dv = op.pitch + section("blade1.s{}.torsion"), turbine.environment.air_density, 1e-3
     up, down = (solve_sections(b, turbine.turbine.n_blades, vx + s * dv, vy, pitch, rho).f_axial[0] for s in (1, -1))
-    c = (up - down) / (2 * dv)   # N s/m per section: the quasi-steady BEM's d f_axial / d v_axial
-    modes = blade_modes(b, None, op.value(model.signals["rotor_speed"]) * 30 / np.pi)
+    return rows, (up - down) / (2 * dv), op.value(model.signals["rotor_speed"])
+
+
+def _lock_estimate(blade, c: np.ndarray, omega: float) -> float:
+    """First-order sigma_aero (1/s) of the rotating clamped blade's 1st flap mode: sum c_i phi_i^2 / (2 sum m_i phi_i^2)."""
+    modes = blade_modes(blade, None, omega * 30 / np.pi)
+    n = len(c)
     phi = modes.shapes[[modes.dof_names.index(f"flap.w{i + 1}") for i in range(n)], modes.names.index("blade 1st flap")]
-    return float(np.sum(c * phi ** 2) / (2 * np.sum(np.asarray(b.mass) * phi ** 2)))
+    return float(np.sum(c * phi ** 2) / (2 * np.sum(np.asarray(blade.mass) * phi ** 2)))
 
 
-def test_flap_aerodynamic_damping_is_the_section_integral(study):
-    """The aerodynamic decay rate of the 1st flap modes against the section-integral estimate.
+def _blade_eigenvalue_estimate(blade, c: np.ndarray, omega: float) -> float:
+    """sigma_aero (1/s) of the 1st flap mode of the rotating clamped blade with the section damping c_i on its
+    flapwise deflections: the damped eigenvalue of M q'' + (D + C) q' + K q = 0, less that with D alone."""
+    M, K, D = classical_matrices(blade_structure(blade, None).flap, omega)
+    n = M.shape[0]
+    C = np.zeros((n, n))
+    C[np.arange(0, n, 2), np.arange(0, n, 2)] = c   # (w, theta) per node: the deflections are the even positions
+
+    def decay(damping: np.ndarray) -> float:
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, damping)]])
+        lam = np.linalg.eigvals(A)
+        lam = lam[lam.imag > 0]
+        return float(-lam[np.argmin(np.abs(lam))].real)
+    return decay(D + C) - decay(D)
+
+
+def test_flap_aerodynamic_damping_is_the_lock_estimate(study):
+    """The aerodynamic decay rate of the 1st flap modes against the section-integral (Lock-number) estimate.
 
     A section moving downwind at w' sees the axial inflow v_axial - w', so its axial load changes by
     -c w' with c = d f_axial / d v_axial: for a blade element with the induction frozen,
     c = rho/2 c_chord W Cl_alpha dr (Hansen, *Aerodynamics of Wind Turbines*, 3rd ed., ch. 12; Burton
     et al., *Wind Energy Handbook*, 2nd ed., §5.8); the quasi-steady BEM of the model also lets the
-    induction follow, and the derivative is taken from the section BEM alone (``solve_sections``).
+    induction follow, and c is the derivative of the section BEM alone (``solve_sections``).
     Projected on the flap mode shape phi_i (one degree of freedom, Rayleigh's quotient) the modal
     damping is sum c_i phi_i^2 and the modal mass sum m_i phi_i^2, so that
 
@@ -75,29 +113,48 @@ def test_flap_aerodynamic_damping_is_the_section_integral(study):
 
     For a rigid blade hinged at the axis (phi = r, W = Omega r, uniform chord) this is
     rho Cl_alpha c R^4 Omega / (16 I_b) = gamma Omega / 16 with the Lock number gamma, i.e.
-    zeta_aero = gamma / 16 (Omega / omega_flap). The one-mode projection is a first-order
-    perturbation, exact as the damping tends to zero; at the turbine's air density the 1st flap modes
-    are damped 50 to 95 % and mix with the 2nd flap (the measured cyclic sigma_aero is 5.10 1/s against
-    an estimate of 3.37). The check is therefore at 1/50 of the density, where every section load, and
-    so c, scales with rho at the same induction, and the collective and FW flap modes are damped by 1 to
-    2.3 % (the BW's fixed-frame damping ratio is larger for the same decay rate, at 0.07 Hz): there the
-    whirling (BW, FW) 1st flap modes, whose root loads cancel at the hub, agree within 0.3 % (the
-    tolerance of 1 % is above that and below the 2 % that the mode shape's change with the slightly
-    different trim would cause). The collective mode drives the tower fore-aft through the hub, which
-    moves with the blades and takes out part of their velocity relative to the air: its aerodynamic
-    decay rate is 0.627 of the blade-alone estimate (measured, pinned to 1 %).
+    zeta_aero = gamma / 16 (Omega / omega_flap). It is a first-order perturbation, exact as the damping
+    tends to zero, so the check is at 1/50 of the air density: every section load, and so c, scales
+    with rho at the same induction, and the 1st flap modes are damped by 1 to 2 % (collective, FW).
+
+    There the whirling (BW, FW) 1st flap modes, whose root shears cancel at the hub, agree with the
+    estimate within 0.4 % (tolerance 1 %: the rest of the one-mode projection, the 2nd flap mode's
+    share). The collective mode pushes the hub, and the tower fore-aft moves with it, which takes out
+    part of the blades' velocity relative to the air: with the turbine's tower its aerodynamic decay
+    rate is 0.627 of the blade-alone estimate (measured, pinned to 1 %), with a tower 1000 times
+    stiffer the estimate within 1 %.
     """
-    turbine = load_turbine("khaouch2016_consistent")
-    env = dataclasses.replace(turbine.environment, air_density=turbine.environment.air_density / 50)
-    turbine = dataclasses.replace(turbine, environment=env)
-    model = study.model_of(turbine)
-    op = study.operating_point(model, 13.0)
-    rows = {r.mode: r for r in study.compare("thin air", op, study.named_modes(op), study.structural_modes(model, op))}
-    estimate = _section_estimate(turbine, model, op)
-    for whirl in ("BW", "FW"):
-        assert rows[f"1st flap {whirl}"].decay_rate_aero_1_s == pytest.approx(estimate, rel=0.01)
-    assert max(rows[f"1st flap {k}"].damping_ratio for k in ("collective", "FW")) < 0.03
-    assert rows["1st flap collective"].decay_rate_aero_1_s / estimate == pytest.approx(0.627, rel=0.01)
+    for tower, collective in ((1.0, 0.627), (1000.0, 1.0)):
+        rows, c, omega = _flap_rows(study, _variant(air_density=1 / 50, tower_stiffness=tower))
+        estimate = _lock_estimate(load_turbine("khaouch2016_consistent").blade, c, omega)
+        for whirl in ("BW", "FW"):
+            assert rows[f"1st flap {whirl}"].decay_rate_aero_1_s == pytest.approx(estimate, rel=0.01)
+        assert rows["1st flap collective"].decay_rate_aero_1_s / estimate == pytest.approx(collective, rel=0.01)
+        assert max(rows[f"1st flap {k}"].damping_ratio for k in ("collective", "FW")) < 0.03
+
+
+@pytest.mark.slow
+def test_flap_aerodynamic_damping_at_full_density(study):
+    """At the turbine's air density the 1st flap modes are damped 50 to 95 %, beyond the first-order estimate.
+
+    With the tower and the blade's torsion made 1000 times stiffer (so that the blade flaps alone and its
+    sections do not twist), the three 1st flap modes' aerodynamic decay rate is that of the clamped
+    rotating blade with the section damping c_i on its deflections, solved as a damped eigenvalue problem
+    (M q'' + (D + C) q' + K q = 0, the beam's matrices at the rotor speed) within 1 % (0.2 % for BW and
+    FW, 0.9 % for the collective, which still moves the stiff tower); the one-mode Lock estimate is
+    then 5 to 10 % low (7 % measured: at this damping the mode shape changes). With the turbine's own
+    torsional stiffness the decay rate is 1.4 to 1.5 times that (measured 5.10 against 3.55 1/s): the
+    lift at the aerodynamic centre, ahead of the elastic axis, twists the flapping sections nose-up
+    and raises the lift change, so bending-torsion coupling adds to the flap damping.
+    """
+    stiff = _variant(tower_stiffness=1000.0, torsion_stiffness=1000.0)
+    rows, c, omega = _flap_rows(study, stiff)
+    exact, lock = _blade_eigenvalue_estimate(stiff.blade, c, omega), _lock_estimate(stiff.blade, c, omega)
+    for kind in ("collective", "BW", "FW"):
+        assert rows[f"1st flap {kind}"].decay_rate_aero_1_s == pytest.approx(exact, rel=0.01), kind
+    assert 0.90 < lock / exact < 0.95
+    rows, _, _ = _flap_rows(study, _variant())
+    assert 1.4 < rows["1st flap FW"].decay_rate_aero_1_s / exact < 1.5
 
 
 @pytest.mark.slow
