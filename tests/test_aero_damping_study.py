@@ -170,3 +170,19 @@ def test_edge_modes_are_damped_at_8_13_18(study):
         assert r.damping_ratio > 0.02 and r.damping_ratio_structural > 0.02, r
         if not r.mode.endswith("collective"):
             assert r.damping_ratio_aero > 0.001, r
+
+
+@pytest.mark.slow
+def test_nrel5mw_flap_aerodynamic_damping_is_the_lock_estimate(study):
+    """The NREL 5 MW at 13 m/s (12.1 rpm, pitch 6.7 deg): its blade has no torsion degree of freedom and
+    the tower is far below the flap modes (0.33 against 0.7 Hz), so the turbine's 1st flap modes take the
+    blade-alone aerodynamic decay rate at full density: within 2 % of the one-mode Lock estimate (measured
+    0.1 to 1.2 %) and of the clamped blade's damped eigenvalue (measured 1.2 to 2.3 % above them: 61 to
+    78 % of critical changes the mode shape less than on khaouch2016_consistent's soft blade)."""
+    turbine = load_turbine("nrel5mw")
+    rows, c, omega = _flap_rows(study, turbine)
+    lock, exact = _lock_estimate(turbine.blade, c, omega), _blade_eigenvalue_estimate(turbine.blade, c, omega)
+    for kind in ("collective", "BW", "FW"):
+        sigma = rows[f"1st flap {kind}"].decay_rate_aero_1_s
+        assert sigma == pytest.approx(lock, rel=0.02), kind
+        assert sigma == pytest.approx(exact, rel=0.03), kind
