@@ -233,6 +233,7 @@ def figure(rows: Sequence[ModeDamping]):   # -> matplotlib Figure
             ax.bar(x + (k - (len(winds) - 1) / 2) * 0.8 / len(winds), [100 * z.get(m, np.nan) for m in MODES],
                    0.8 / len(winds), label=f"{w:g} m/s")
         ax.set_xticks(x, [m.removeprefix("1st ") for m in MODES], rotation=20, fontsize=8)
+        ax.set_yscale("symlog", linthresh=1.0)   # linear below 1 % of critical, where the edge and side-side values lie
         ax.set_ylabel("zeta_aero (%)")
         ax.set_title(f"{t}: aerodynamic damping ratio, zeta in air - zeta in vacuum")
         ax.axhline(0.0, color="k", lw=0.5)
