@@ -25,8 +25,8 @@ both models (an aerodynamic mode shape differs from the structural one where the
 
     python studies/aero_damping.py [--turbine T ...] [--wind V ...] [--out FILE.csv] [--json] [--plot FILE]
 
-``--out`` names the CSV (a directory: ``aero_damping.csv`` in it); ``--json`` writes the table as
-JSON on stdout; progress goes to stderr. ``--fast``: khaouch2016_consistent at 13 m/s only.
+``--out`` names the CSV (a directory: ``aero_damping.csv`` in it); the table goes to stdout, as JSON
+with ``--json``; progress goes to stderr. ``--fast``: khaouch2016_consistent at 13 m/s only.
 """
 
 import argparse
@@ -34,7 +34,7 @@ import csv
 import json
 import math
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -42,6 +42,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from wecs_ocp import load_turbine
+from wecs_ocp.errors import TrimError
 from wecs_ocp.linear.campbell import campbell_rotor_speed, structural_model
 from wecs_ocp.linear.linearize import linearize
 from wecs_ocp.linear.mbc import mbc3
@@ -57,17 +58,18 @@ WINDS = (8.0, 13.0, 18.0)
 MODES = ("1st flap collective", "1st flap BW", "1st flap FW", "1st edge collective", "1st edge BW", "1st edge FW",
          "1st tower fore-aft", "1st tower side-side", "1st drivetrain torsion")
 #: Modes kept up to this damping ratio: every oscillatory mode (the Campbell sweep's 0.95 would drop the
-#: 1st flap BW of khaouch2016_consistent, 94.8 % at 13 m/s, and rename the 2nd one "1st").
+#: 1st flap BW of khaouch2016_consistent, 94.8 % at 13 m/s).
 MAX_DAMPING = 0.9999
 #: Least MAC (-) of a mode in air and its structural mode: the state-vector MAC of a heavily damped mode is low
-#: (0.37-0.43 for the 1st flap modes of khaouch2016_consistent, damping ratio 50-95 %, against 0.9-0.98 for the
-#: edge and side-side modes), since its velocities lag its displacements by another phase.
+#: (0.37-0.43 for the 1st flap modes of khaouch2016_consistent, damping ratio 50-95 %, against 0.87-1.00 for the
+#: edge and side-side modes), since its velocities lag its displacements by another phase, and 0.22-0.24 for its
+#: tower fore-aft, which the air mixes with the collective flap at the same frequency.
 MIN_MAC = 0.1
 
 
 @dataclass(frozen=True)
 class ModeDamping:
-    """One mode at one operating point, in air and in vacuum (NaN where the structural model has no such mode).
+    """One structural mode at one operating point and the mode in air that continues it (:func:`counterparts`).
 
     Frequencies (Hz) are natural frequencies; damping ratios and log decrements (-); decay rates (1/s);
     the ``_aero`` values are air less vacuum; ``mac`` (-) the MAC of the two shapes on their common states.
@@ -182,7 +184,8 @@ def compare(turbine: str, op: OperatingPoint, air: ModalAnalysis, vacuum: ModalA
     return rows
 
 
-def aero_damping(turbine: Turbine, winds: Sequence[float], name: str | None = None, progress=None) -> list[ModeDamping]:
+def aero_damping(turbine: Turbine, winds: Sequence[float], name: str | None = None,
+                 progress: Callable[[str], None] | None = None) -> list[ModeDamping]:
     """The table of :func:`compare` at each wind (m/s) for one turbine; ``progress(text)`` after each point."""
     model = model_of(turbine)
     rows: list[ModeDamping] = []
@@ -267,7 +270,11 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(f"--wind: wind speeds must be > 0 m/s, got {args.wind}")
     rows: list[ModeDamping] = []
     for t in args.turbine:
-        rows += aero_damping(load_turbine(t), args.wind, name=t, progress=lambda s: print(s, file=sys.stderr))
+        try:
+            rows += aero_damping(load_turbine(t), args.wind, name=t, progress=lambda s: print(s, file=sys.stderr))
+        except TrimError as exc:
+            print(f"aero_damping: {t}: {exc}", file=sys.stderr)
+            return 1
     out = _out_path(args.out)
     if out is not None:
         write_csv(rows, out)
@@ -281,8 +288,7 @@ def main(argv: list[str] | None = None) -> int:
         for r in rows:
             print(f"{r.turbine:<24} {r.wind_m_s:5.1f} m/s {r.mode:<24} {r.frequency_hz:7.3f} Hz"
                   f"  zeta {100 * r.damping_ratio:6.2f} %  structural {100 * r.damping_ratio_structural:6.2f} %"
-                  f"  aero {100 * r.damping_ratio_aero:6.2f} %",
-                  file=sys.stderr)
+                  f"  aero {100 * r.damping_ratio_aero:6.2f} %")
     return 0
 
 
