@@ -15,7 +15,10 @@ Energy bookkeeping (the payoff of the bond-graph approach, paper §2.1):
 
 where ``P_mod = dH/du . du/dt`` is the power injected by modulating signal inputs (an input
 that changes a stiffness, such as the rotor speed in centrifugal stiffening). Components list
-such inputs in ``modulating``; the energy may depend on no other input.
+such inputs in ``modulating``. An input that is the time integral of another input of the same
+component (a blade's pitch angle, of its root's pitch rate, a flow of a port) is listed in
+``integrated`` as (angle, rate): the energy may depend on it, and its share of dH/dt, dH/du times
+the rate input, is power through that port, not modulation. The energy may depend on no other input.
 
 Variables are addressed as ``component.variable`` (python-control's naming style). Solvers do
 not parse these names: a signal declares what it is through its tags (:class:`Signal`), and the
@@ -179,6 +182,7 @@ class Component:
     energy: Sym
     dissipation: Sym
     modulating: tuple[str, ...] = ()
+    integrated: tuple[tuple[str, str], ...] = ()
     meta: dict[str, object] = field(default_factory=dict)
 
     # ---- names -----------------------------------------------------------------------------
@@ -248,8 +252,11 @@ class Component:
         u_dot = type(self.x).sym("u_dot", self.u.shape[0])
         h_x = ca.jacobian(self.energy, self.x)
         h_u = ca.jacobian(self.energy, self.u)
-        p_mod = ca.mtimes(h_u, u_dot)
+        modulated = [self.index("u", k) for k in self.modulating]
+        p_mod = ca.mtimes(h_u[:, modulated], u_dot[modulated]) if modulated else type(self.x)(0)
         dhdt = ca.mtimes(h_x, self.ode) + p_mod
+        for angle, rate in self.integrated:   # an input that integrates another: its rate is that input
+            dhdt = dhdt + h_u[:, self.index("u", angle)] * self.u[self.index("u", rate)]
         ports = ca.sum1(self.port_power_expr) if self.ports else type(self.x)(0)
         return ca.Function(f"{self.name}_balance", [self.x, self.z, self.u, u_dot],
                            [dhdt, ports, p_mod, self.dissipation],
@@ -284,6 +291,7 @@ def make_component(
     energy: Sym | float = 0.0,
     dissipation: Sym | float = 0.0,
     modulating: tuple[str, ...] = (),
+    integrated: tuple[tuple[str, str], ...] = (),
     meta: dict[str, object] | None = None,
 ) -> Component:
     """Build and check a :class:`Component` from SX (or MX) symbols and expressions.
@@ -304,7 +312,7 @@ def make_component(
         name=name, states=_signals(states), algebraics=_signals(algebraics), inputs=_signals(inputs),
         outputs=_signals(outputs), ports=tuple(ports or ()), x=x, z=z, u=u, ode=kind(ode), alg=kind(alg),
         y=kind(y), energy=kind(energy), dissipation=kind(dissipation), modulating=tuple(modulating),
-        meta=dict(meta or {}),
+        integrated=tuple(integrated), meta=dict(meta or {}),
     )
     checks = [("states", comp.x, comp.states), ("ode", comp.ode, comp.states), ("algebraics", comp.z, comp.algebraics),
               ("alg", comp.alg, comp.algebraics), ("inputs", comp.u, comp.inputs), ("outputs", comp.y, comp.outputs)]
@@ -323,12 +331,14 @@ def make_component(
             raise PortError(f"{name}.{p.name}: its {p.input_side} '{inside}' must be an input of {name}")
         if outside not in out_names:
             raise PortError(f"{name}.{p.name}: '{outside}' must be an output of {name}")
+    angles = {a for a, _ in comp.integrated}
     for i, s in enumerate(comp.inputs):
-        if s.name not in comp.modulating and ca.depends_on(comp.energy, comp.u[i]):
-            raise ModelError(f"{name}: the energy depends on input '{s.name}'; list it in `modulating`")
-    for k in comp.modulating:
+        if s.name not in comp.modulating and s.name not in angles and ca.depends_on(comp.energy, comp.u[i]):
+            raise ModelError(f"{name}: the energy depends on input '{s.name}'; list it in `modulating` (or in "
+                             "`integrated` with the input that is its rate)")
+    for k in (*comp.modulating, *(k for pair in comp.integrated for k in pair)):
         if k not in in_names:
-            raise ModelError(f"{name}: modulating input '{k}' is not an input")
+            raise ModelError(f"{name}: modulating or integrated input '{k}' is not an input")
     return comp
 
 

@@ -57,6 +57,8 @@ class GeometryParams:
 
 #: The forms of the section pitching moment (``BladeParams.pitching_moment``).
 PITCHING_MOMENTS = ("elastic-axis", "paper-eq39")
+#: The bending frames of the blade (``BladeParams.principal_axes``).
+PRINCIPAL_AXES = ("rotating", "rotor-plane")
 #: Standard gravity (m/s^2), CGPM 1901 (the default of ``EnvironmentParams.g``).
 STANDARD_GRAVITY = 9.80665
 
@@ -92,10 +94,13 @@ class BladeParams:
     (m); twist : (rad); z_a, y_G, z_G : (m) section offsets of eqs. 37-39; hub_radius : (m).
     Stiffness form only: pitch_axis (-) the elastic (pitch) axis as a fraction of the chord from
     the leading edge (the aerodynamic centre's arm, see pitching_moment); structural_twist (rad,
-    read, not modelled).
+    positive towards feather) the twist of the principal bending axes (ElastoDyn's StrcTwst).
     pitching_moment : {"elastic-axis", "paper-eq39"} the section moment on the torsion:
     about the elastic axis with the polar's cm about the aerodynamic centre (default), or the
     paper's eq. 39 about the centre of gravity (:mod:`wecs_ocp.model.aero.bem`).
+    principal_axes : {"rotating", "rotor-plane"} the frame of EI_flap and EI_edge: the principal
+    axes turned by pitch + principal_twist (+ elastic twist), which couples flap and edge bending
+    (default), or the rotor plane, uncoupled as in the paper (:mod:`wecs_ocp.model.structure.blade`).
     """
 
     E: np.ndarray = _opt_array("N/m^2", length="blade", file=(1,))
@@ -125,6 +130,7 @@ class BladeParams:
     damping_ratio_edge: np.ndarray = _opt_array("-", "nonneg")
     damping_ratio_torsion: np.ndarray = _opt_array("-", "nonneg")
     pitching_moment: str = _spec("", "any", kind="str", file=(1,), optional=(1,), default="elastic-axis")
+    principal_axes: str = _spec("", "any", kind="str", file=(1,), optional=(1,), default="rotating")
     #: The airfoils of each section as (polar, weight) pairs, weights summing to one (a blend of
     #: the two stations' tables around the section); a polar is a shipped name or an absolute file
     #: path. Empty: every section has ``airfoil``. Derived by the loader, never a file key.
@@ -135,11 +141,21 @@ class BladeParams:
         if self.pitching_moment not in PITCHING_MOMENTS:
             raise ParameterError(f"blade.pitching_moment: '{self.pitching_moment}' is not a form of the pitching "
                                  f"moment; expected one of {', '.join(PITCHING_MOMENTS)}")
+        if self.principal_axes not in PRINCIPAL_AXES:
+            raise ParameterError(f"blade.principal_axes: '{self.principal_axes}' is not a frame of the bending "
+                                 f"stiffness; expected one of {', '.join(PRINCIPAL_AXES)}")
 
     @property
     def form(self) -> str:
         """"material" (E, G, I, J and a section damping mu) or "stiffness" (EI, GJ and modal damping ratios)."""
         return "material" if self.E.size else "stiffness"
+
+    @property
+    def principal_twist(self) -> np.ndarray:
+        """Angle of the principal bending axes from the rotor plane at zero pitch, per section (rad,
+        towards feather): the structural twist where the file gives it (schema 2), else the
+        aerodynamic twist (schema 1, an assumption: the principal axes follow the chord)."""
+        return self.structural_twist if self.structural_twist.size else self.twist
 
     @property
     def rigid_torsion(self) -> bool:

@@ -31,6 +31,7 @@ _BLADE = {
     "flap_stiffness_scale": key_meta("-", optional=True),
     "edge_stiffness_scale": key_meta("-", optional=True),
     "pitching_moment": key_meta("", "any", "str", optional=True),
+    "principal_axes": key_meta("", "any", "str", optional=True),
 }
 _BLADE_STRUCTURE = {
     "span_fraction": key_meta("-", "nonneg", "array"),
@@ -162,6 +163,7 @@ def read_blade(path: str, data: dict[str, Any], airfoils: dict[str, str]) -> tup
         damping_ratio_flap=top["damping_ratio_flap"], damping_ratio_edge=top["damping_ratio_edge"],
         damping_ratio_torsion=top.get("damping_ratio_torsion", frozen_array([])),
         pitching_moment=top.get("pitching_moment", "elastic-axis"),
+        principal_axes=top.get("principal_axes", "rotating"),
         section_airfoils=tuple(tuple((airfoils[k], w) for k, w in sec) for sec in airfoil_blend(span, names, edges)))
     return blade, assumed + a1 + a2
 

@@ -34,7 +34,8 @@ constant compression (P-delta, :func:`weight_tension`, carried by the mesh as ``
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
@@ -154,6 +155,19 @@ def _length_weighted(h: np.ndarray, values: np.ndarray, tip: bool) -> np.ndarray
     return np.append(out, values[-1]) if tip else out
 
 
+def element_mean(h: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Section values (n,) averaged over each element's half-sections, by length (n,): the element
+    from the root to the first centre takes the first section's value."""
+    return _length_weighted(np.asarray(h, dtype=float), np.asarray(values, dtype=float), tip=False)
+
+
+def element_weights(h: np.ndarray) -> np.ndarray:
+    """W (n, n) with W @ q the length-weighted mean over each element of a node quantity q (a node
+    carrying its section's value): row e weighs nodes e-1 and e by their half-sections in it."""
+    n = len(h)
+    return np.column_stack([element_mean(h, np.eye(n)[j]) for j in range(n)])
+
+
 def beam_mesh(h: np.ndarray, EI: np.ndarray, mass: np.ndarray, rotary: np.ndarray, mu: np.ndarray,
               r0: float = 0.0, tip_mass: float | None = None, tip_inertia: float = 0.0) -> BeamMesh:
     """The paper's cell-centred mesh from section data (arrays (S,), SI).
@@ -262,6 +276,47 @@ def classical_matrices(mesh: BeamMesh, omega: float = 0.0, spin_softening: bool 
     if spin_softening:
         K_total = K_total - omega**2 * softening_matrix(mesh)
     return np.diag(mass_vector(mesh)), K_total, D
+
+
+def principal_rotation(k_flap: Any, k_edge: Any, c: Any, s: Any) -> tuple[Any, Any, Any]:
+    """The 2x2 tensor R diag(k_flap, k_edge) R^T in the rotor-plane frame (out-of-plane o, in-plane i).
+
+    c, s : cosine and sine of the angle theta (rad, towards feather) by which the principal flapwise
+    axis is turned from the out-of-plane direction towards the direction of rotation:
+    e_flap = c e_o + s e_i, e_edge = -s e_o + c e_i. Returns (k_oo, k_ii, k_oi) =
+    (k_f c^2 + k_e s^2, k_f s^2 + k_e c^2, (k_f - k_e) s c), element-wise on arrays or CasADi
+    expressions.
+    """
+    return k_flap * c**2 + k_edge * s**2, k_flap * s**2 + k_edge * c**2, (k_flap - k_edge) * s * c
+
+
+def bending_matrix(mesh: BeamMesh, EI: np.ndarray) -> np.ndarray:
+    """The Hermite bending stiffness on the free DOFs of the mesh's elements with the element
+    stiffnesses ``EI`` (N m^2, (n,), any sign: an off-diagonal term of a stiffness tensor)."""
+    return _assemble(replace(mesh, EI=np.asarray(EI, dtype=float), mu=np.zeros(mesh.n)))[0]
+
+
+def coupled_classical_matrices(flap: BeamMesh, edge: BeamMesh, angle: np.ndarray, omega: float = 0.0
+                               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """M, K, D of flap and edge bending with principal axes turned by the element angles ``angle``
+    (rad, (n,), :func:`principal_rotation`), on (flap DOFs, edge DOFs) in the rotor-plane frame.
+
+    The elastic K and the damping D are the Kronecker structure of the 2x2 tensors R diag(EI_flap,
+    EI_edge) R^T and R diag(mu_flap EI_flap, mu_edge EI_edge) R^T with the element's Hermite matrix;
+    the centrifugal stiffening and the edgewise spin softening stay per plane, as in
+    :func:`classical_matrices`, and so do the (lumped) rotary inertias.
+    """
+    Mf, Kf, _ = classical_matrices(flap, omega)
+    Me, Ke, _ = classical_matrices(edge, omega, spin_softening=True)
+    c, s = np.cos(angle), np.sin(angle)
+    k_oo, k_ii, k_oi = principal_rotation(flap.EI, edge.EI, c, s)
+    d_oo, d_ii, d_oi = principal_rotation(flap.mu * flap.EI, edge.mu * edge.EI, c, s)
+    K = np.block([[Kf - bending_matrix(flap, flap.EI) + bending_matrix(flap, k_oo), bending_matrix(flap, k_oi)],
+                  [bending_matrix(edge, k_oi), Ke - bending_matrix(edge, edge.EI) + bending_matrix(edge, k_ii)]])
+    D = np.block([[bending_matrix(flap, d_oo), bending_matrix(flap, d_oi)],
+                  [bending_matrix(edge, d_oi), bending_matrix(edge, d_ii)]])
+    zero = np.zeros_like(Mf)
+    return np.block([[Mf, zero], [zero, Me]]), K, D
 
 
 def geometric_matrix(mesh: BeamMesh, tension: np.ndarray | None = None) -> np.ndarray:

@@ -57,12 +57,23 @@ from .beam import (
     RodMesh,
     beam_mesh,
     classical_matrices,
+    coupled_classical_matrices,
+    element_mean,
+    element_weights,
     modes_from_matrices,
     refine,
     rod_classical_matrices,
     rod_mesh,
 )
-from .planar import PlanarExpressions, beam_expressions, interleave, rod_expressions
+from .planar import (
+    CoupledBending,
+    PlanarExpressions,
+    beam_expressions,
+    coupled_bending,
+    deformation_rate,
+    interleave,
+    rod_expressions,
+)
 
 _TOTALS = ("mass", "torsional_inertia")
 _AVERAGE = ("E", "G", "damping", "chord", "twist", "z_a", "y_G", "z_G")
@@ -134,12 +145,18 @@ def stiffness_proportional_mu(M: np.ndarray, K: np.ndarray, zeta: np.ndarray, wh
 
 @dataclass(frozen=True)
 class BladeStructure:
-    """The numeric meshes of one blade: flap and edge beams and the torsion rod (None: rigid in torsion)."""
+    """The numeric meshes of one blade: flap and edge beams and the torsion rod (None: rigid in torsion).
+
+    axes : (n,) (rad) the angle of each element's principal axes from the rotor plane at zero pitch
+    (its half-sections' principal twist, by length), or None: the bending stays in the rotor plane
+    (``principal_axes = "rotor-plane"``). The flap and edge meshes hold the principal values.
+    """
 
     params: BladeParams
     flap: BeamMesh
     edge: BeamMesh
     torsion: RodMesh | None
+    axes: np.ndarray | None = None
 
     @property
     def n(self) -> int:
@@ -153,10 +170,12 @@ class BladeStructure:
 def blade_structure(blade: BladeParams, sections: int | None = None) -> BladeStructure:
     """Meshes of the blade, refined to ``sections`` sections (default: the file's)."""
     b = refine_blade(blade, sections) if sections else blade
+    axes = _ro(element_mean(b.length, b.principal_twist)) if b.principal_axes == "rotating" else None
     if b.form == "material":
         flap = beam_mesh(b.length, b.EI_flap, b.mass, b.rotary_flap, b.damping, r0=b.hub_radius)
         edge = beam_mesh(b.length, b.EI_edge, b.mass, b.rotary_edge, b.damping, r0=b.hub_radius)
-        return BladeStructure(params=b, flap=flap, edge=edge, torsion=rod_mesh(b.length, b.GJ, b.torsional_inertia, b.damping))
+        return BladeStructure(params=b, flap=flap, edge=edge, torsion=rod_mesh(b.length, b.GJ, b.torsional_inertia, b.damping),
+                              axes=axes)
     meshes = []
     for EI, rotary, zeta, what in ((b.EI_flap, b.rotary_flap, b.damping_ratio_flap, "flap"),
                                    (b.EI_edge, b.rotary_edge, b.damping_ratio_edge, "edge")):
@@ -169,7 +188,7 @@ def blade_structure(blade: BladeParams, sections: int | None = None) -> BladeStr
         M, K, _ = rod_classical_matrices(rod_mesh(b.length, b.GJ, b.torsional_inertia, np.zeros(b.n_sections)))
         mu = stiffness_proportional_mu(M, K, b.damping_ratio_torsion, "torsion")
         tors = rod_mesh(b.length, b.GJ, b.torsional_inertia, np.full(b.n_sections, mu))
-    return BladeStructure(params=b, flap=meshes[0], edge=meshes[1], torsion=tors)
+    return BladeStructure(params=b, flap=meshes[0], edge=meshes[1], torsion=tors, axes=axes)
 
 
 def blade_component(structure: BladeStructure, name: str = "blade1", *, blade: int = 0, gravity: float = 0.0
@@ -213,11 +232,16 @@ def blade_component(structure: BladeStructure, name: str = "blade1", *, blade: i
     zeros = ca.SX.zeros(n)
     f_gravity = ca.DM(structure.edge.mass) * gravity * ca.sin(psi) if gravity else zeros   # edgewise weight (N)
     axial = -gravity * ca.cos(psi) if gravity else 0.0                                     # radial weight per mass
-    flap = beam_expressions(structure.flap, Vf, df, root_f, interleave(fa, zeros), omega, axial=axial)
+    coupled = structure.axes is not None
+    pitch = sx("pitch") if coupled else ca.SX(0, 1)
+    bend = _coupled_bending(structure, pitch, Vf, df, root_f, Ve, de, root_e, pt) if coupled else None
+    flap = beam_expressions(structure.flap, Vf, df, root_f, interleave(fa, zeros), omega, axial=axial,
+                            elastic_stress=bend.stress_flap if bend else None)
     edge = beam_expressions(structure.edge, Ve, de, root_e, interleave(ft + f_gravity, zeros), omega,
-                            spin_softening=True, axial=axial)
-    tors = _rigid_torsion(n, root_t, mp) if structure.torsion is None else rod_expressions(structure.torsion, Wt, pt,
-                                                                                              root_t, mp)
+                            spin_softening=True, axial=axial, elastic_stress=bend.stress_edge if bend else None)
+    # the bending's moment -dV/dtheta on the sections' torsion (element e's on its two half-sections)
+    moments = mp + ca.mtimes(ca.DM(element_weights(structure.params.length).T), bend.torque) if bend else mp
+    tors = _rigid_torsion(n, root_t, moments) if rigid else rod_expressions(structure.torsion, Wt, pt, root_t, moments)
 
     states = []
     for beam in ("flap", "edge"):
@@ -242,7 +266,9 @@ def blade_component(structure: BladeStructure, name: str = "blade1", *, blade: i
     inputs += [Signal("omega", "rad/s", "rotor speed (centrifugal stiffening)")]
     if gravity:
         inputs += [Signal("psi", "rad", "azimuth of the blade (gravity)")]
-    u = ca.vertcat(root_f, root_e, root_t, fa, ft, mp, omega, psi)
+    if coupled:
+        inputs += [Signal("pitch", "rad", "pitch angle of the root (turns the principal axes)")]
+    u = ca.vertcat(root_f, root_e, root_t, fa, ft, mp, omega, psi, pitch)
 
     h_tip = 0.5 * structure.params.length[-1]
     outputs = [Signal("root_flap.force", "N"), Signal("root_flap.moment", "N*m", role="root_flap_moment"),
@@ -275,10 +301,23 @@ def blade_component(structure: BladeStructure, name: str = "blade1", *, blade: i
                   Port(f"s{i}_pitch", f"s{i}.m_pitch", f"s{i}.w_pitch", "effort")]
     return with_blade(make_component(
         name, states=states, x=x, ode=ode, inputs=inputs, u=u, outputs=outputs, y=ca.vertcat(*y), ports=ports,
-        energy=flap.energy + edge.energy + tors.energy,
-        dissipation=flap.dissipation + edge.dissipation + tors.dissipation,
-        modulating=("omega", "psi") if gravity else ("omega",), meta=meta,
+        energy=flap.energy + edge.energy + tors.energy + (bend.energy if bend else 0.0),
+        dissipation=flap.dissipation + edge.dissipation + tors.dissipation + (bend.dissipation if bend else 0.0),
+        modulating=("omega", "psi") if gravity else ("omega",), integrated=(("pitch", "root_tors.w"),) if coupled else (),
+        meta=meta,
     ), blade)
+
+
+def _coupled_bending(structure: BladeStructure, pitch: ca.SX, Vf: ca.SX, df: ca.SX, root_f: ca.SX, Ve: ca.SX,
+                     de: ca.SX, root_e: ca.SX, twist: ca.SX) -> CoupledBending:
+    """The flap and edge bending of principal axes at pitch + principal twist + elastic twist per
+    element (the length-weighted mean of its half-sections' elastic twist, none when rigid)."""
+    W = element_weights(structure.params.length)
+    angle = pitch + ca.DM(structure.axes)
+    if twist.numel():
+        angle = angle + ca.mtimes(ca.DM(W), ca.cumsum(twist))
+    return coupled_bending(structure.flap, structure.edge, df, de, deformation_rate(structure.flap, Vf, root_f),
+                           deformation_rate(structure.edge, Ve, root_e), angle)
 
 
 def _rigid_torsion(n: int, root_rate: ca.SX, moments: ca.SX) -> PlanarExpressions:
@@ -292,33 +331,58 @@ def _rigid_torsion(n: int, root_rate: ca.SX, moments: ca.SX) -> PlanarExpression
 def blade_modes(blade: BladeParams, sections: int | None = None, rotor_speed_rpm: float = 0.0) -> ModalResult:
     """Clamped-root modes of one blade, rotating at ``rotor_speed_rpm`` (rpm).
 
-    Flap, edge and torsion are uncoupled; each family's modes are named by their order
-    ("blade 1st flap", "blade 2nd edge", "blade 1st torsion", ...), all sorted by frequency.
-    A blade rigid in torsion has no torsion modes.
+    Each family's modes are named by their order ("blade 1st flap", "blade 2nd edge", "blade 1st
+    torsion", ...), all sorted by frequency. With ``principal_axes = "rotating"`` flap and edge
+    bending are coupled through the principal axes at zero pitch (the principal twist alone,
+    :func:`~.beam.coupled_classical_matrices`), and a mode is flap or edge by the plane its
+    translations move most in; with ``"rotor-plane"`` they are uncoupled. Torsion is uncoupled from
+    bending about the undeflected blade. A blade rigid in torsion has no torsion modes.
     """
     s = blade_structure(blade, sections)
     omega = rotor_speed_rpm * np.pi / 30.0
     families = [("flap", classical_matrices(s.flap, omega), s.flap.x),
                 ("edge", classical_matrices(s.edge, omega, spin_softening=True), s.edge.x)]
+    if s.axes is not None:
+        families = [(("flap", "edge"), coupled_classical_matrices(s.flap, s.edge, s.axes, omega), s.flap.x)]
     if s.torsion is not None:
         families.append(("torsion", rod_classical_matrices(s.torsion), s.torsion.x))
     return _collect("blade", families, s.n, rotor_speed_rpm)
 
 
-def _collect(component: str, families: list[tuple[str, tuple[np.ndarray, np.ndarray, np.ndarray], np.ndarray]],
-             sections: int, rpm: float) -> ModalResult:
-    """Combine uncoupled families into one sorted, named ModalResult with block-diagonal shapes."""
+def _family_names(component: str, labels: tuple[str, ...], M: np.ndarray, shapes: np.ndarray) -> list[str]:
+    """Names of the modes of a block of several planes (DOFs plane by plane): each mode is of the
+    plane that holds most of its kinetic energy (phi^T M phi over the plane's DOFs), numbered in
+    that plane's order."""
+    per_plane = shapes.shape[0] // len(labels)
+    energy = np.diag(M)[:, None] * shapes**2
+    size = np.stack([np.sum(energy[k * per_plane:(k + 1) * per_plane], axis=0) for k in range(len(labels))])
+    count = dict.fromkeys(labels, 0)
+    names = []
+    for k in np.argmax(size, axis=0):
+        count[labels[k]] += 1
+        names.append(f"{component} {ordinal(count[labels[k]])} {labels[k]}")
+    return names
+
+
+def _collect(component: str, families: list[tuple[str | tuple[str, ...], tuple[np.ndarray, np.ndarray, np.ndarray],
+                                               np.ndarray]], sections: int, rpm: float) -> ModalResult:
+    """Combine uncoupled families into one sorted, named ModalResult with block-diagonal shapes.
+
+    A family labelled by a tuple of names is a coupled block of those bending planes, DOFs plane by
+    plane (:func:`_family_names`)."""
     freqs, zetas, names, blocks, dof_names, positions = [], [], [], [], [], []
     for label, (M, K, D), x in families:
         w, z, phi = modes_from_matrices(M, K, D)
         freqs.append(w / (2 * np.pi))
         zetas.append(z)
-        names += [f"{component} {ordinal(k + 1)} {label}" for k in range(len(w))]
+        planes = label if isinstance(label, tuple) else (label,)
+        names += _family_names(component, planes, M, phi) if isinstance(label, tuple) else \
+            [f"{component} {ordinal(k + 1)} {label}" for k in range(len(w))]
         blocks.append(phi)
-        per_node = phi.shape[0] // len(x)
+        per_node = phi.shape[0] // (len(x) * len(planes))
         kinds = ("w", "theta") if per_node == 2 else ("theta",)
-        dof_names += [f"{label}.{kind}{i + 1}" for i in range(len(x)) for kind in kinds]
-        positions += [float(xi) for xi in x for _ in kinds]
+        dof_names += [f"{plane}.{kind}{i + 1}" for plane in planes for i in range(len(x)) for kind in kinds]
+        positions += [float(xi) for _ in planes for xi in x for _ in kinds]
     f = np.concatenate(freqs)
     order = np.argsort(f, kind="stable")
     size = sum(b.shape[0] for b in blocks)

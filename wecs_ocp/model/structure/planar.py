@@ -18,6 +18,7 @@ from .beam import (
     deformation_stiffness,
     geometric_matrix,
     outboard_mass,
+    principal_rotation,
     relative_displacement_map,
     softening_matrix,
 )
@@ -41,9 +42,76 @@ class PlanarExpressions:
     dissipation: ca.SX
 
 
+@dataclass(frozen=True)
+class CoupledBending:
+    """The elastic part of two bending planes sharing one stiffness tensor per element.
+
+    stress_flap, stress_edge : (2n,) element stresses (force and moment of each element's
+    deformation, N and N m) of the out-of-plane and in-plane beams, elastic and damping;
+    energy : strain energy V (J); dissipation (W); torque : (n,) -dV/dtheta_e, the generalised
+    moment of the bending on each element's angle (N m, towards feather).
+    """
+
+    stress_flap: ca.SX
+    stress_edge: ca.SX
+    energy: ca.SX
+    dissipation: ca.SX
+    torque: ca.SX
+
+
+def deformation_map_matrix(mesh: BeamMesh) -> np.ndarray:
+    """B (2n, 2n + 2) with d = B (root flow, node flows): the element deformations of the node motions."""
+    n = mesh.n
+    B = np.zeros((2 * n, 2 * n + 2))
+    for e in range(n):
+        B[2 * e:2 * e + 2, 2 * e:2 * e + 4] = deformation_map(mesh.L[e])
+    return B
+
+
+def deformation_rate(mesh: BeamMesh, V: ca.SX, root_flow: ca.SX) -> ca.SX:
+    """d' (2n,) of the element deformations from the root flow (2,) and the node velocities V (2n,)."""
+    return ca.mtimes(ca.DM(deformation_map_matrix(mesh)), ca.vertcat(root_flow, V))
+
+
+def coupled_bending(flap: BeamMesh, edge: BeamMesh, d_flap: ca.SX, d_edge: ca.SX, rate_flap: ca.SX,
+                    rate_edge: ca.SX, angle: ca.SX) -> CoupledBending:
+    """Flap and edge bending whose principal axes are turned by ``angle`` (n,) (rad) per element.
+
+    Element e stores V_e = 1/2 sum_ab k_ab d_a^T k_1 d_b over the planes a, b in {o, i}: the
+    Hermite deformation stiffness k_1 of unit EI (:func:`~.beam.deformation_stiffness`) weighted
+    by the tensor k = R diag(EI_flap, EI_edge) R^T (:func:`~.beam.principal_rotation`); the damping
+    is the same with diag(mu_flap EI_flap, mu_edge EI_edge) (R = mu K per family). The meshes give
+    the principal values (their EI and mu) and share the nodes.
+    """
+    n = flap.n
+    K1 = _block_diag([deformation_stiffness(1.0, L) for L in flap.L])
+    P = np.kron(np.eye(n), np.ones((1, 2)))   # sums the two components of each element
+    c, s = ca.cos(angle), ca.sin(angle)
+    k = principal_rotation(ca.DM(flap.EI), ca.DM(edge.EI), c, s)
+    r = principal_rotation(ca.DM(flap.mu * flap.EI), ca.DM(edge.mu * edge.EI), c, s)
+    kf, ke = ca.mtimes(ca.DM(K1), d_flap), ca.mtimes(ca.DM(K1), d_edge)
+    rf, re = ca.mtimes(ca.DM(K1), rate_flap), ca.mtimes(ca.DM(K1), rate_edge)
+    pT = ca.DM(P.T)
+
+    def per_node(a: ca.SX) -> ca.SX:
+        return ca.mtimes(pT, a)
+
+    stress_flap = per_node(k[0]) * kf + per_node(k[2]) * ke + per_node(r[0]) * rf + per_node(r[2]) * re
+    stress_edge = per_node(k[2]) * kf + per_node(k[1]) * ke + per_node(r[2]) * rf + per_node(r[1]) * re
+    ff, fe, ee = (ca.mtimes(ca.DM(P), a * b) for a, b in ((d_flap, kf), (d_flap, ke), (d_edge, ke)))
+    energy = 0.5 * ca.sum1(k[0] * ff + 2 * k[2] * fe + k[1] * ee)
+    qf, qe = (ca.mtimes(ca.DM(P), a * b) for a, b in ((rate_flap, rf), (rate_edge, re)))
+    dissipation = ca.sum1(r[0] * qf + 2 * r[2] * ca.mtimes(ca.DM(P), rate_flap * re) + r[1] * qe)
+    # d k / d theta: k_oo' = -2 (EI_f - EI_e) s c = -k_ii', k_oi' = (EI_f - EI_e) (c^2 - s^2)
+    diff = ca.DM(flap.EI - edge.EI)
+    dV = 0.5 * (-2 * diff * s * c * (ff - ee) + 2 * diff * (c**2 - s**2) * fe)
+    return CoupledBending(stress_flap=stress_flap, stress_edge=stress_edge, energy=energy, dissipation=dissipation,
+                          torque=-dV)
+
+
 def beam_expressions(mesh: BeamMesh, V: ca.SX, d: ca.SX, root_flow: ca.SX, loads: ca.SX,
                      omega: ca.SX | float = 0.0, spin_softening: bool = False,
-                     axial: ca.SX | float = 0.0) -> PlanarExpressions:
+                     axial: ca.SX | float = 0.0, elastic_stress: ca.SX | None = None) -> PlanarExpressions:
     """Equations of a lumped planar beam.
 
     Parameters
@@ -56,16 +124,18 @@ def beam_expressions(mesh: BeamMesh, V: ca.SX, d: ca.SX, root_flow: ca.SX, loads
     axial : axial acceleration of the masses away from the root (m/s^2; -g cos(psi) for gravity
         along a blade at azimuth psi): element tensions axial * sum_{n >= e} m_n, 0 for none.
         The mesh's constant ``tension`` (P-delta) is always included.
+    elastic_stress : (2n,) SX, the element stresses of the bending stiffness and damping when
+        another owner writes them (:func:`coupled_bending`): they replace the mesh's own EI and mu
+        terms, and the energy and dissipation returned then leave out the strain energy and the
+        damping (the owner's). None: the mesh's own.
     """
     n = mesh.n
     k_blocks = [deformation_stiffness(mesh.EI[e], mesh.L[e]) for e in range(n)]
-    Kd = _block_diag(k_blocks)
-    Rd = _block_diag([mesh.mu[e] * k_blocks[e] for e in range(n)])
-    full_v = ca.vertcat(root_flow, V)
-    B = np.zeros((2 * n, 2 * n + 2))
-    for e in range(n):
-        B[2 * e:2 * e + 2, 2 * e:2 * e + 4] = deformation_map(mesh.L[e])
-    d_dot = ca.mtimes(ca.DM(B), full_v)
+    own = elastic_stress is None
+    Kd = _block_diag(k_blocks) if own else np.zeros((2 * n, 2 * n))
+    Rd = _block_diag([mesh.mu[e] * k_blocks[e] for e in range(n)]) if own else np.zeros((2 * n, 2 * n))
+    B = deformation_map_matrix(mesh)
+    d_dot = deformation_rate(mesh, V, root_flow)
     A = relative_displacement_map(mesh)
     q_rel = ca.mtimes(ca.DM(A), d)
     G = geometric_matrix(mesh)
@@ -76,7 +146,7 @@ def beam_expressions(mesh: BeamMesh, V: ca.SX, d: ca.SX, root_flow: ca.SX, loads
     Gc = A.T @ geometric_matrix(mesh, mesh.tension) @ A if mesh.tension is not None else np.zeros_like(Kd)
     Kc = Kd + Gc   # elastic plus the constant axial load's (P-delta) stiffness
     stiff = ca.mtimes(ca.DM(Kc), d) + omega**2 * ca.mtimes(ca.DM(Gd), d) + axial * ca.mtimes(ca.DM(Ga), d)
-    sigma = stiff + ca.mtimes(ca.DM(Rd), d_dot)
+    sigma = stiff + (ca.mtimes(ca.DM(Rd), d_dot) if own else elastic_stress)
     forces = -ca.mtimes(ca.DM(B.T), sigma)
     m = np.empty(2 * n)
     m[0::2], m[1::2] = mesh.mass, mesh.rotary
