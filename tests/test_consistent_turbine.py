@@ -1,4 +1,4 @@
-"""The consistent variant of the paper's turbine (khaouch2016_consistent): it loads with its four
+"""The consistent variant of the paper's turbine (khaouch2016_consistent): it loads with its five
 changes, trims over the operating range, and its blade modes are aerodynamically damped."""
 import tomllib
 from importlib import resources
@@ -29,7 +29,7 @@ def campbell_fixture(consistent):
     return campbell_wind(preset_model(consistent, "dq", pitch_input="voltage"), WINDS)
 
 
-def test_it_is_shipped_with_its_four_changes(consistent):
+def test_it_is_shipped_with_its_five_changes(consistent):
     paper = load_turbine("khaouch2016")
     assert SHIPPED_TURBINES["khaouch2016_consistent"] == "khaouch2016_consistent.toml"
     np.testing.assert_allclose(consistent.blade.E, 10 * paper.blade.E)
@@ -37,16 +37,18 @@ def test_it_is_shipped_with_its_four_changes(consistent):
     np.testing.assert_allclose(consistent.blade.G, consistent.blade.E / (2 * 1.3), rtol=1e-3)   # isotropic, nu = 0.3
     assert np.all(consistent.blade.J > consistent.blade.I_flap)   # a closed section: J above the smaller bending one
     assert consistent.blade.pitching_moment == "elastic-axis" and paper.blade.pitching_moment == "paper-eq39"
+    assert consistent.blade.principal_axes == "rotating" and paper.blade.principal_axes == "rotor-plane"
     assert consistent.environment.gravity and not paper.environment.gravity
 
 
 def test_every_other_value_is_the_papers():
-    """The files differ in the values of blade.E, blade.J, blade.pitching_moment and the gravity keys only."""
+    """The files differ in the values of blade.E, blade.J, blade.pitching_moment, blade.principal_axes and the
+    gravity keys only."""
     folder = resources.files("wecs_ocp.data")
     paper, consistent = (tomllib.loads(folder.joinpath(f).read_text()) for f in (SHIPPED_TURBINES["khaouch2016"],
                                                                                  SHIPPED_TURBINES["khaouch2016_consistent"]))
-    changed = {("blade", "E"), ("blade", "J"), ("blade", "pitching_moment"), ("environment", "gravity"),
-               ("environment", "g")}
+    changed = {("blade", "E"), ("blade", "J"), ("blade", "pitching_moment"), ("blade", "principal_axes"),
+               ("environment", "gravity"), ("environment", "g")}
     assert set(paper) == set(consistent)
     for table in paper:
         if not isinstance(paper[table], dict):

@@ -22,7 +22,8 @@ Coupling (paper §2.6 and beyond): each section's axial inflow is its wind (powe
 the section's height as the blade turns) minus its absolute flapwise velocity, which includes
 the tower-top motion; its tangential speed is the absolute edgewise velocity (Omega r plus
 the edgewise deflection rate); its local pitch is the servo's pitch plus the elastic torsion
-(the twist is added in the BEM). The aerodynamic loads act on the blade sections; the rotor
+(the twist is added in the BEM); with ``principal_axes = "rotating"`` the pitch drive's angle
+also turns the blades' principal bending axes. The aerodynamic loads act on the blade sections; the rotor
 drives the drivetrain through the hub, the drivetrain the generator, the generator the grid.
 
 External inputs: ``wind`` (m/s, hub height), ``generator_torque_ref`` (N m, a variable-speed
@@ -489,6 +490,8 @@ def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = 
         bonds += parts.bonds
         links += parts.links
         inputs += parts.inputs
+        if structure.axes is not None:   # the principal axes turn with the pitch drive's angle
+            links.append(Link(_role_output(parts.comps[0], "pitch"), f"blade{k}.pitch"))
     parts = _powertrain(turbine, pre)
     comps += parts.comps
     bonds += parts.bonds + [Bond(f"{rotor_name}.lss", "drivetrain.rotor")]
@@ -598,6 +601,14 @@ def _pitch(turbine: Turbine, k: int, pitch_input: str) -> _Parts:
         out.links.append(Link(f"input:pitch_voltage{k}", f"{name}.voltage"))
         out.inputs.append(Signal(f"pitch_voltage{k}", "V", "pitch motor voltage command", role="pitch_voltage", blade=k))
     return out
+
+
+def _role_output(comp: Component, role: str) -> str:
+    """The full name of the output of ``comp`` that carries ``role``."""
+    names = [comp.full(s.name) for s in comp.outputs if s.role == role]
+    if len(names) != 1:
+        raise ModelError(f"{comp.name}: expected one output of role '{role}', found {len(names)} ({', '.join(names)})")
+    return names[0]
 
 
 def _powertrain(turbine: Turbine, pre: Preset) -> _Parts:
