@@ -137,25 +137,46 @@ def test_the_bending_moment_on_the_pitch_is_what_closes_the_balance(rng):
     assert ports == pytest.approx(moment * 0.1, rel=1e-12) and dhdt == pytest.approx(ports, rel=1e-9)
 
 
+def test_the_assembled_turbine_closes_its_energy_balance_with_the_pitch_turning_bent_blades():
+    """The NREL 5 MW (6 sections, no aerodynamics, gravity bending the blades at rest) with a 0.3 rad pitch
+    ramp: dH/dt = external power - dissipation over the run, with the bending's moment on the pitch carrying
+    a large share (measured: -2437 J of the 5898 J external work, balance 2.2e-7)."""
+    from wecs_ocp import wind
+    from wecs_ocp.simulate import SimulationOptions, energy_balance_error, simulate
+
+    m = build_model(load_turbine("nrel5mw"), "dq", sections=6, aero="none")
+    ramp = wind.step(0.0, 0.3, 0.2, 2.0, rise=1.0)
+    r = simulate(m.dae, 2.0, np.zeros(m.dae.n_x), {"wind": 0.0, "generator_torque_ref": 0.0,
+                                                    **dict.fromkeys(m.pitch_inputs(), ramp)},
+                 dt=0.01, options=SimulationOptions(rtol=1e-8, atol=1e-8))
+    assert r.meta["complete"] and r["pitch1.pitch"][-1] == pytest.approx(0.25, abs=0.01)
+    work = sum(np.trapezoid(r[f"blade{b}.root_tors.moment"] * r[f"pitch{b}.rate"], r.t) for b in (1, 2, 3))
+    assert abs(work) > 0.2 * abs(r["energy.external"][-1])
+    assert energy_balance_error(r) < 1e-5
+
+
 def test_the_papers_file_keeps_the_uncoupled_rotor_plane_model(turbine):
     """khaouch2016 says "rotor-plane": its DAE has the states, inputs and equations of the model built with
-    "rotor-plane" explicitly, and differs from the "rotating" one (whose blades take the pitch)."""
+    "rotor-plane" explicitly, and its dq trim at 16 m/s the pitch measured before the option existed
+    (0.2277804867434483 rad); the "rotating" model's blades take the pitch and trim elsewhere."""
+    from wecs_ocp.linear.trim import operating_point
+
     assert turbine.blade.principal_axes == "rotor-plane"
-    paper = build_model(turbine, "paper")
-    plane = build_model(with_changes(turbine, blade={"principal_axes": "rotor-plane"}), "paper")
-    rotating = build_model(with_changes(turbine, blade={"principal_axes": "rotating"}), "paper")
-    assert [s.name for s in paper.dae.states] == [s.name for s in plane.dae.states] == [s.name for s in rotating.dae.states]
-    assert "blade1.pitch" not in [s.name for s in paper.dae.inputs + paper.dae.outputs]
+    paper, plane, rotating = (build_model(t, "dq") for t in (
+        turbine, with_changes(turbine, blade={"principal_axes": "rotor-plane"}),
+        with_changes(turbine, blade={"principal_axes": "rotating"})))
+    assert paper.dae.state_names == plane.dae.state_names == rotating.dae.state_names
+    assert paper.dae.input_names == plane.dae.input_names
+    assert "blade1.pitch" not in paper.dae.output_names and "blade1.pitch" in rotating.dae.output_names
     rng = np.random.default_rng(3)
-    x = rng.normal(size=len(paper.dae.states)) * 1e-3
-    z = np.array(paper.dae.algebraic_guess(0.0, x, np.zeros(len(paper.dae.algebraics)), _dae_inputs(paper), []))
-    f_paper, f_plane, f_rot = (np.array(m.dae.function(0.0, x, z, _dae_inputs(m), [])[0]).ravel()
-                               for m in (paper, plane, rotating))
+    x = rng.normal(size=paper.dae.n_x) * 1e-3
+    z = rng.normal(size=paper.dae.n_z)
+    u = np.zeros(paper.dae.n_u)
+    u[paper.dae.input_names.index("wind")] = 10.0
+    f_paper, f_plane, f_rot = (np.array(m.dae.function(0.0, x, z, u, [])[0]).ravel() for m in (paper, plane, rotating))
     np.testing.assert_array_equal(f_paper, f_plane)
     assert np.max(np.abs(f_rot - f_paper)) > 1e-6 * np.max(np.abs(f_paper))
-
-
-def _dae_inputs(model):
-    u = np.zeros(len(model.dae.inputs))
-    u[[s.name for s in model.dae.inputs].index("wind")] = 10.0
-    return u
+    op = operating_point(paper, 16.0)
+    assert op.pitch == pytest.approx(0.2277804867434483, rel=1e-12)
+    assert operating_point(plane, 16.0).pitch == op.pitch
+    assert abs(operating_point(rotating, 16.0).pitch - op.pitch) > 0.01
