@@ -180,3 +180,28 @@ def test_the_papers_file_keeps_the_uncoupled_rotor_plane_model(turbine):
     assert op.pitch == pytest.approx(0.2277804867434483, rel=1e-12)
     assert operating_point(plane, 16.0).pitch == op.pitch
     assert abs(operating_point(rotating, 16.0).pitch - op.pitch) > 0.01
+
+
+@pytest.mark.parametrize("pitch_deg", [0.0, 20.0])
+def test_the_rotary_inertias_left_per_plane_move_the_frequencies_below_1e_4(pitch_deg):
+    """The consistent 750 kW blade (24 sections; material form: the rotary inertias split 1:50 between the
+    planes): rotating them with the axes as well (R diag(J_f, J_e) R^T on the slopes of each node, a full
+    mass matrix, scipy's generalised eigensolver) moves the first three frequencies by < 1e-4
+    (measured at 20 degrees: 2.1e-5, -8.8e-6, 6.7e-5)."""
+    from scipy.linalg import eigh
+
+    from wecs_ocp.model.structure.beam import coupled_classical_matrices
+
+    s = blade_structure(load_turbine("khaouch2016_consistent").blade, 24)
+    pitch = math.radians(pitch_deg)
+    M, K, _ = coupled_classical_matrices(s.flap, s.edge, s.axes + pitch)
+    theta = s.params.principal_twist + pitch
+    c, sn, n = np.cos(theta), np.sin(theta), s.n
+    Mr = M.copy()
+    for i in range(n):
+        a, b = 2 * i + 1, 2 * n + 2 * i + 1
+        jf, je = s.flap.rotary[i], s.edge.rotary[i]
+        Mr[a, a], Mr[b, b] = jf * c[i] ** 2 + je * sn[i] ** 2, jf * sn[i] ** 2 + je * c[i] ** 2
+        Mr[a, b] = Mr[b, a] = (jf - je) * sn[i] * c[i]
+    f0, f1 = (np.sqrt(eigh(K, m, eigvals_only=True)[:3]) for m in (M, Mr))
+    assert np.all(np.abs(f1 / f0 - 1) < 1e-4)

@@ -1,9 +1,37 @@
 """The flexible blade: flapwise and edgewise Rayleigh beams and a torsion rod (paper §2.2.1).
 
 Paper eqs. 12-17 with the table's "Ix" (the smaller second moment) driving flapwise
-(out-of-plane) bending and "Iy" edgewise (in-plane) bending, as in every blade. Bending and
-torsion are uncoupled, as in the paper. Section loads act at the section centres (the paper's
-1-junctions at the CG, Fig. 13).
+bending and "Iy" edgewise bending, as in every blade. Section loads act at the section centres
+(the paper's 1-junctions at the CG, Fig. 13).
+
+Principal axes (``BladeParams.principal_axes``). The states are the deflections out of the rotor
+plane (``flap``, o, downwind) and in it (``edge``, i, in the direction of rotation). EI_flap and
+EI_edge are principal values about axes that a real blade turns with its local angle
+theta = pitch + principal twist (+ elastic twist where the blade has torsion), all towards feather:
+the flapwise axis is e_flap = cos(theta) e_o + sin(theta) e_i (at theta = 90 deg, feathered,
+flapwise bending is in the rotor plane). With ``"rotating"`` (the default) each element's bending
+stiffness is the tensor
+
+    k(theta) = R diag(EI_flap, EI_edge) R^T:  k_oo = EI_f c^2 + EI_e s^2,  k_ii = EI_f s^2 + EI_e c^2,
+                                                k_oi = (EI_f - EI_e) s c,
+
+(c, s = cos, sin theta; for EI_e > EI_f, k_oi < 0 at positive theta: in this frame the formula
+k_oi = (EI_e - EI_f) s c of a frame whose in-plane axis points against the rotation changes sign),
+times the element's Hermite matrix (a Kronecker structure, :func:`~.planar.coupled_bending`), and
+its damping R diag(mu_f EI_f, mu_e EI_e) R^T (R = mu K per family). The element's theta is the
+pitch input plus the length-weighted mean of its half-sections' principal twist and elastic twist.
+The principal twist is the structural twist of a schema-2 file (ElastoDyn's StrcTwst); a schema-1
+file has none, so there the principal axes follow the chord (its aerodynamic twist), an
+assumption. The strain energy V = 1/2 sum_e d_e^T (k(theta_e) (x) k_1) d_e depends on theta, so the
+bending does work on the pitch: its generalised moment -dV/dtheta_e acts on the torsion of the
+element's two half-sections (on the root's pitch port when the blade is rigid in torsion), which
+closes the power balance (the pitch input integrates the root's pitch rate: ``integrated``).
+Centrifugal stiffening (isotropic), spin softening (in-plane translations) and the lumped rotary
+inertias stay per plane: rotating the rotary inertias as well moves the first three frequencies of
+the khaouch2016_consistent blade by less than 1e-4 at 20 deg pitch (the NREL 5 MW's are the
+isotropic m h^2 / 12 of its segments, unchanged). With ``"rotor-plane"`` (the paper's file) the
+axes stay in the rotor plane: flap and edge uncoupled, as paper eqs. 12-17. Bending and torsion
+are otherwise uncoupled (no section offsets in the inertia).
 
 The beams read the section stiffnesses EI_flap, EI_edge, GJ and rotary inertias of
 :class:`~wecs_ocp.parameters.BladeParams`. A schema-1 (material-form) blade has EI = E I and its
@@ -216,7 +244,9 @@ def blade_component(structure: BladeStructure, name: str = "blade1", *, blade: i
         ``s{i}.f_tangential`` N in the direction of rotation, ``s{i}.m_pitch`` N m towards
         feather), flow out (``s{i}.v_axial``, ``s{i}.v_tangential`` m/s, ``s{i}.w_pitch`` rad/s).
 
-    Signal input ``omega`` (rad/s): rotor speed of the centrifugal stiffening (modulating).
+    Signal input ``omega`` (rad/s): rotor speed of the centrifugal stiffening (modulating). With
+    principal axes turning (``structure.axes`` set) also ``pitch`` (rad, the root's pitch angle,
+    towards feather), integrated from ``root_tors.w``.
     Outputs also ``s{i}.flap_deflection``, ``s{i}.edge_deflection`` (m) and ``s{i}.torsion``
     (rad) relative to the root, and ``tip.flap_deflection``, ``tip.edge_deflection`` (m).
     """
