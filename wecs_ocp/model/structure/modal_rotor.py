@@ -1,6 +1,10 @@
 """The modal rotor of the ``reduced`` preset: the rigid rotor's rotation with the blades' first
 edgewise and flapwise modes as collective modal coordinates.
 
+The two modes are uncoupled, flap and edge in the rotor plane (:func:`~.reduced.blade_mode`): the
+flap-edge structural coupling of principal axes turning with pitch and twist
+(``principal_axes = "rotating"``) is in the full flexible blade only.
+
 Each blade mode (:func:`~wecs_ocp.model.structure.reduced.blade_mode`, clamped at the root, at the
 synchronous rotor speed) rides on a rigid motion x_b of the body it is attached to: the edge
 mode on the rotor's rotation psi, the flap mode on the tower top's fore-aft translation x_t.

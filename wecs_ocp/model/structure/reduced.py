@@ -5,7 +5,10 @@
 - :func:`blade_mode`: the modal parameters of the blade's first flapwise or edgewise mode
   (clamped at the root, at a rotor speed) and its inertial coupling with the rigid motion it
   rides on (the tower top's fore-aft translation, the rotor's rotation), for collective blade
-  degrees of freedom (the ``reduced`` preset's modal rotor).
+  degrees of freedom (the ``reduced`` preset's modal rotor). The modes are those of the
+  uncoupled planes, each with its principal EI as if the principal axes stayed in the rotor
+  plane, whatever the blade's ``principal_axes``: the flap-edge coupling of turning axes
+  (:mod:`~wecs_ocp.model.structure.blade`) is the full model's only.
 """
 from __future__ import annotations
 
