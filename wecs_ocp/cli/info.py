@@ -55,7 +55,8 @@ def turbine_summary(t: Turbine) -> dict[str, Any]:
             "section_EI_flap_nm2": b.EI_flap, "section_EI_edge_nm2": b.EI_edge,
             "section_GJ_nm2": b.GJ, "section_torsional_inertia_kgm2": b.torsional_inertia,
             "airfoil": b.airfoil,
-            "form": b.form, "rigid_torsion": b.rigid_torsion,
+            "form": b.form, "rigid_torsion": b.rigid_torsion, "principal_axes": b.principal_axes,
+            "section_principal_twist_deg": np.degrees(b.principal_twist),
             "section_rotary_flap_kgm2": b.rotary_flap, "section_rotary_edge_kgm2": b.rotary_edge,
             "damping_ratio_flap": b.damping_ratio_flap, "damping_ratio_edge": b.damping_ratio_edge,
             "damping_ratio_torsion": b.damping_ratio_torsion,
@@ -76,8 +77,7 @@ def not_yet_modelled(t: Turbine) -> dict[str, Any]:
     return {"precone_rad": geo.precone, "shaft_tilt_rad": geo.shaft_tilt, "overhang_m": geo.overhang,
             "tower_top_to_shaft_m": geo.tower_top_to_shaft, "tower_base_height_m": geo.tower_base_height,
             "nacelle_yaw_inertia_kgm2": nac.yaw_inertia, "nacelle_cm_downwind_m": nac.cm_downwind,
-            "nacelle_cm_vertical_m": nac.cm_vertical, "blade_section_pitch_axis": b.pitch_axis,
-            "blade_section_structural_twist_rad": b.structural_twist}
+            "nacelle_cm_vertical_m": nac.cm_vertical, "blade_section_pitch_axis": b.pitch_axis}
 
 
 def _fields(part: Any) -> dict[str, Any]:
