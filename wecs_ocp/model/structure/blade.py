@@ -231,7 +231,8 @@ def blade_component(structure: BladeStructure, name: str = "blade1", *, blade: i
     rate of section centre i; ``flap.d{i}``, ``flap.phi{i}`` (m, rad) deformation of element i;
     the same for ``edge``; ``tors.w{i}`` (rad/s) and ``tors.phi{i}`` (rad), unless the blade is
     rigid in torsion: then it is also massless in pitch (its pitch inertia belongs to the servo),
-    every section turns with the root and the root moment balances the section moments.
+    every section turns with the root and the root moment balances the section moments (with
+    turning principal axes, the bending's -dV/dtheta among them).
 
     Ports
     -----
