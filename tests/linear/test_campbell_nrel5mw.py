@@ -9,9 +9,11 @@ the shaft spring: the collective edge mode carries it) and, free, the free-free 
 The model's degrees of freedom differ from FAST's: no yaw or tower torsion (the asymmetric modes
 couple only to the tower's bending), blades rigid in torsion as ElastoDyn's, no shaft bending,
 and no precone, tilt or overhang; the rotor is parked at 0.01 m/s (the BEM needs an inflow).
-Measured (generator free): tower FA 0.3282, SS 0.3442; flap collective 0.6784, FW 0.6508, BW 0.6590;
-edge BW 1.0767, FW 1.0924; drivetrain (free-free) 1.6676. Held: the collective edge with the shaft
-0.6195, tower SS 0.3357.
+Measured (generator free, principal axes turning with the structural twist): tower FA 0.3283, SS
+0.3441; flap collective 0.6812, cyclic 0.6520, 0.6597; edge cyclic 1.0729, 1.0878; drivetrain
+(free-free) 1.6626. Held: the collective edge with the shaft 0.6106, tower SS 0.3356. Parked, a
+cyclic pair's whirl label (BW or FW) is not defined (standing modes), so the pairs are compared by
+frequency.
 """
 from __future__ import annotations
 
@@ -59,14 +61,15 @@ def test_symmetric_modes_within_3_percent(free, name):
 def test_asymmetric_pairs_within_3_percent(free, family):
     """Jonkman's yaw/pitch pair is the model's BW/FW pair (no yaw: the pair is not split the same way),
     compared in frequency order."""
-    pair = sorted(free[f"1st {family} {w}"] for w in ("BW", "FW"))
+    pair = sorted(f for name, f in free.items() if name.endswith((f"{family} BW", f"{family} FW")))[:2]
     for got, ref in zip(pair, ASYMMETRIC[family], strict=True):
         assert got == pytest.approx(ref, rel=0.03)
 
 
 def test_drivetrain_torsion_with_the_generator_held(held):
     """Table 9-1: 0.6205 Hz. Held, the model's rotor (flexible blades) on the shaft spring is the mode
-    named by its dominant energy, the collective edge: measured 0.6195 Hz (-0.2 %)."""
+    named by its dominant energy, the collective edge: measured 0.6106 Hz (-1.6 %; 0.6195 Hz with the
+    principal axes in the rotor plane: the twist couples it to the collective flap at 0.688 Hz)."""
     assert held["1st edge collective"] == pytest.approx(0.6205, rel=0.03)
     assert "1st drivetrain torsion" not in held
 
