@@ -26,8 +26,9 @@ assumption. The strain energy V = 1/2 sum_e d_e^T (k(theta_e) (x) k_1) d_e depen
 bending does work on the pitch: its generalised moment -dV/dtheta_e, per length
 (EI_e - EI_f) [(v''^2 - w''^2) s c + v'' w'' cos 2 theta] with w, v the out-of-plane and in-plane
 deflections (the bending-torsion term of the nonlinear torsion equation of Hodges & Dowell 1974,
-NASA TN D-7818), acts on the torsion of the element's two half-sections (on the root's pitch port when the blade is rigid in torsion), which
-closes the power balance (the pitch input integrates the root's pitch rate: ``integrated``).
+NASA TN D-7818), acts on the torsion of the element's two half-sections (on the root's pitch
+port when the blade is rigid in torsion), which closes the power balance (the pitch input
+integrates the root's pitch rate: ``integrated``).
 Centrifugal stiffening (isotropic), spin softening (in-plane translations) and the lumped rotary
 inertias stay per plane: rotating the rotary inertias as well moves the first three frequencies of
 the khaouch2016_consistent blade by less than 1e-4 at 20 deg pitch (the NREL 5 MW's are the
