@@ -205,3 +205,23 @@ def test_the_rotary_inertias_left_per_plane_move_the_frequencies_below_1e_4(pitc
         Mr[a, b] = Mr[b, a] = (jf - je) * sn[i] * c[i]
     f0, f1 = (np.sqrt(eigh(K, m, eigvals_only=True)[:3]) for m in (M, Mr))
     assert np.all(np.abs(f1 / f0 - 1) < 1e-4)
+
+
+def test_above_rated_the_trim_passes_a_pitch_0_point_the_drives_cannot_hold():
+    """The consistent 750 kW with voltage-driven pitch motors, stalled at pitch 0: at 14.84 m/s the blade
+    at 120 deg azimuth (gravity edgewise, 5 m of flapwise tip deflection) needs 59.85 A of its 60 A drive to
+    hold the bending's moment on the pitch, and above that pitch 0 has no steady state; the scheduled trim
+    from the point below goes to the rated-power pitch (measured 9.626 deg at 18 m/s)."""
+    from wecs_ocp.errors import TrimError
+    from wecs_ocp.linear.surface import preset_model
+    from wecs_ocp.linear.trim import operating_point, steady_state
+
+    t = load_turbine("khaouch2016_consistent")
+    m = preset_model(t, "dq", pitch_input="voltage")
+    op = steady_state(m, 14.84, 0.0, guess=steady_state(m, 14.0, 0.0))
+    assert op.value("pitch2.current") == pytest.approx(-59.85, abs=0.01) and t.pitch.current_limit == 60.0
+    with pytest.raises(TrimError):
+        steady_state(m, 15.0, 0.0, guess=op)
+    rated = operating_point(m, 18.0, guess=operating_point(m, 13.0))
+    assert rated.value(m.signals["electrical_power"]) == pytest.approx(t.turbine.rated_power, rel=1e-6)
+    assert math.degrees(rated.pitch) == pytest.approx(9.626, abs=1e-3)
