@@ -93,11 +93,11 @@ def coupled_bending(flap: BeamMesh, edge: BeamMesh, d_flap: ca.SX, d_edge: ca.SX
     rf, re = ca.mtimes(ca.DM(K1), rate_flap), ca.mtimes(ca.DM(K1), rate_edge)
     pT = ca.DM(P.T)
 
-    def per_node(a: ca.SX) -> ca.SX:
+    def per_component(a: ca.SX) -> ca.SX:   # an element's value on both of its deformation components
         return ca.mtimes(pT, a)
 
-    stress_flap = per_node(k[0]) * kf + per_node(k[2]) * ke + per_node(r[0]) * rf + per_node(r[2]) * re
-    stress_edge = per_node(k[2]) * kf + per_node(k[1]) * ke + per_node(r[2]) * rf + per_node(r[1]) * re
+    stress_flap = per_component(k[0]) * kf + per_component(k[2]) * ke + per_component(r[0]) * rf + per_component(r[2]) * re
+    stress_edge = per_component(k[2]) * kf + per_component(k[1]) * ke + per_component(r[2]) * rf + per_component(r[1]) * re
     ff, fe, ee = (ca.mtimes(ca.DM(P), a * b) for a, b in ((d_flap, kf), (d_flap, ke), (d_edge, ke)))
     energy = 0.5 * ca.sum1(k[0] * ff + 2 * k[2] * fe + k[1] * ee)
     qf, qe = (ca.mtimes(ca.DM(P), a * b) for a, b in ((rate_flap, rf), (rate_edge, re)))
