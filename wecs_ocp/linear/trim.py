@@ -491,18 +491,18 @@ def operating_point(model: TurbineModel, wind: float, *, rated_power: float | No
                                  "leave rated_power out")
         return controlled_trim(model, wind, guess=guess, tol=tol)
     rated = model.turbine.turbine.rated_power if rated_power is None else rated_power
-    above = guess is not None and guess.power_target is not None
+    above = guess if guess is not None and guess.power_target is not None else None
     try:
-        op = steady_state(model, wind, 0.0, tol=tol, guess=None if above else guess)
+        op = steady_state(model, wind, 0.0, tol=tol, guess=guess if above is None else None)
     except TrimFailure:
-        if not above:
+        if above is None:
             raise
         # pitch 0 has no steady state (a pitch drive at its current limit, holding a stalled, bent blade);
         # a point above rated is the guess: the power trim from it
-        return steady_state(model, wind, guess.pitch, power=rated, tol=tol, guess=guess)
+        return steady_state(model, wind, above.pitch, power=rated, tol=tol, guess=above)
     if op.value(model.signals["electrical_power"]) <= rated:
         return op
-    start = guess if above else op
+    start = above if above is not None else op
     return steady_state(model, wind, start.pitch, power=rated, tol=tol, guess=start)
 
 

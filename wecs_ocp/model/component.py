@@ -247,16 +247,18 @@ class Component:
         """(x, z, u, u_dot) -> (dH/dt, port power sum, modulation power, dissipation).
 
         ``u_dot`` is the time derivative of the inputs; only the ``modulating`` inputs enter
-        (through dH/du).
+        (through dH/du). An ``integrated`` input's rate is the input it integrates.
         """
         u_dot = type(self.x).sym("u_dot", self.u.shape[0])
         h_x = ca.jacobian(self.energy, self.x)
         h_u = ca.jacobian(self.energy, self.u)
-        modulated = [self.index("u", k) for k in self.modulating]
-        p_mod = ca.mtimes(h_u[:, modulated], u_dot[modulated]) if modulated else type(self.x)(0)
-        dhdt = ca.mtimes(h_x, self.ode) + p_mod
+        n_u = self.u.shape[0]
+        modulated, rate_of = np.zeros(n_u), np.zeros((n_u, n_u))
+        modulated[[self.index("u", k) for k in self.modulating]] = 1.0
         for angle, rate in self.integrated:   # an input that integrates another: its rate is that input
-            dhdt = dhdt + h_u[:, self.index("u", angle)] * self.u[self.index("u", rate)]
+            rate_of[self.index("u", angle), self.index("u", rate)] = 1.0
+        p_mod = ca.mtimes(h_u, ca.DM(modulated) * u_dot)
+        dhdt = ca.mtimes(h_x, self.ode) + p_mod + ca.mtimes(h_u, ca.mtimes(ca.DM(rate_of), self.u))
         ports = ca.sum1(self.port_power_expr) if self.ports else type(self.x)(0)
         return ca.Function(f"{self.name}_balance", [self.x, self.z, self.u, u_dot],
                            [dhdt, ports, p_mod, self.dissipation],

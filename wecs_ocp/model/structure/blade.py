@@ -266,16 +266,18 @@ def blade_component(structure: BladeStructure, name: str = "blade1", *, blade: i
     zeros = ca.SX.zeros(n)
     f_gravity = ca.DM(structure.edge.mass) * gravity * ca.sin(psi) if gravity else zeros   # edgewise weight (N)
     axial = -gravity * ca.cos(psi) if gravity else 0.0                                     # radial weight per mass
-    coupled = structure.axes is not None
+    axes = structure.axes
+    coupled = axes is not None
     pitch = sx("pitch") if coupled else ca.SX(0, 1)
-    bend = _coupled_bending(structure, pitch, Vf, df, root_f, Ve, de, root_e, pt) if coupled else None
+    bend = _coupled_bending(structure, axes, pitch, Vf, df, root_f, Ve, de, root_e, pt) if axes is not None else None
     flap = beam_expressions(structure.flap, Vf, df, root_f, interleave(fa, zeros), omega, axial=axial,
                             elastic_stress=bend.stress_flap if bend else None)
     edge = beam_expressions(structure.edge, Ve, de, root_e, interleave(ft + f_gravity, zeros), omega,
                             spin_softening=True, axial=axial, elastic_stress=bend.stress_edge if bend else None)
     # the bending's moment -dV/dtheta on the sections' torsion (element e's on its two half-sections)
     moments = mp + ca.mtimes(ca.DM(element_weights(structure.params.length).T), bend.torque) if bend else mp
-    tors = _rigid_torsion(n, root_t, moments) if rigid else rod_expressions(structure.torsion, Wt, pt, root_t, moments)
+    tors = _rigid_torsion(n, root_t, moments) if structure.torsion is None else rod_expressions(structure.torsion, Wt, pt,
+                                                                                                   root_t, moments)
 
     states = []
     for beam in ("flap", "edge"):
@@ -342,12 +344,13 @@ def blade_component(structure: BladeStructure, name: str = "blade1", *, blade: i
     ), blade)
 
 
-def _coupled_bending(structure: BladeStructure, pitch: ca.SX, Vf: ca.SX, df: ca.SX, root_f: ca.SX, Ve: ca.SX,
-                     de: ca.SX, root_e: ca.SX, twist: ca.SX) -> CoupledBending:
-    """The flap and edge bending of principal axes at pitch + principal twist + elastic twist per
-    element (the length-weighted mean of its half-sections' elastic twist, none when rigid)."""
+def _coupled_bending(structure: BladeStructure, axes: np.ndarray, pitch: ca.SX, Vf: ca.SX, df: ca.SX, root_f: ca.SX,
+                     Ve: ca.SX, de: ca.SX, root_e: ca.SX, twist: ca.SX) -> CoupledBending:
+    """The flap and edge bending of principal axes at pitch + ``axes`` (the elements' principal twist,
+    rad) + elastic twist per element (the length-weighted mean of its half-sections' elastic twist,
+    none when rigid)."""
     W = element_weights(structure.params.length)
-    angle = pitch + ca.DM(structure.axes)
+    angle = pitch + ca.DM(axes)
     if twist.numel():
         angle = angle + ca.mtimes(ca.DM(W), ca.cumsum(twist))
     return coupled_bending(structure.flap, structure.edge, df, de, deformation_rate(structure.flap, Vf, root_f),
@@ -374,8 +377,9 @@ def blade_modes(blade: BladeParams, sections: int | None = None, rotor_speed_rpm
     """
     s = blade_structure(blade, sections)
     omega = rotor_speed_rpm * np.pi / 30.0
-    families = [("flap", classical_matrices(s.flap, omega), s.flap.x),
-                ("edge", classical_matrices(s.edge, omega, spin_softening=True), s.edge.x)]
+    families: list[tuple[str | tuple[str, ...], tuple[np.ndarray, np.ndarray, np.ndarray], np.ndarray]] = [
+        ("flap", classical_matrices(s.flap, omega), s.flap.x),
+        ("edge", classical_matrices(s.edge, omega, spin_softening=True), s.edge.x)]
     if s.axes is not None:
         families = [(("flap", "edge"), coupled_classical_matrices(s.flap, s.edge, s.axes, omega), s.flap.x)]
     if s.torsion is not None:

@@ -146,7 +146,7 @@ def beam_expressions(mesh: BeamMesh, V: ca.SX, d: ca.SX, root_flow: ca.SX, loads
     Gc = A.T @ geometric_matrix(mesh, mesh.tension) @ A if mesh.tension is not None else np.zeros_like(Kd)
     Kc = Kd + Gc   # elastic plus the constant axial load's (P-delta) stiffness
     stiff = ca.mtimes(ca.DM(Kc), d) + omega**2 * ca.mtimes(ca.DM(Gd), d) + axial * ca.mtimes(ca.DM(Ga), d)
-    sigma = stiff + (ca.mtimes(ca.DM(Rd), d_dot) if own else elastic_stress)
+    sigma = stiff + (ca.mtimes(ca.DM(Rd), d_dot) if elastic_stress is None else elastic_stress)
     forces = -ca.mtimes(ca.DM(B.T), sigma)
     m = np.empty(2 * n)
     m[0::2], m[1::2] = mesh.mass, mesh.rotary
