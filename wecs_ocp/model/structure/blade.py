@@ -1,9 +1,40 @@
 """The flexible blade: flapwise and edgewise Rayleigh beams and a torsion rod (paper §2.2.1).
 
 Paper eqs. 12-17 with the table's "Ix" (the smaller second moment) driving flapwise
-(out-of-plane) bending and "Iy" edgewise (in-plane) bending, as in every blade. Bending and
-torsion are uncoupled, as in the paper. Section loads act at the section centres (the paper's
-1-junctions at the CG, Fig. 13).
+bending and "Iy" edgewise bending, as in every blade. Section loads act at the section centres
+(the paper's 1-junctions at the CG, Fig. 13).
+
+Principal axes (``BladeParams.principal_axes``). The states are the deflections out of the rotor
+plane (``flap``, o, downwind) and in it (``edge``, i, in the direction of rotation). EI_flap and
+EI_edge are principal values about axes that a real blade turns with its local angle
+theta = pitch + principal twist (+ elastic twist where the blade has torsion), all towards feather:
+the flapwise axis is e_flap = cos(theta) e_o + sin(theta) e_i (at theta = 90 deg, feathered,
+flapwise bending is in the rotor plane). With ``"rotating"`` (the default) each element's bending
+stiffness is the tensor
+
+    k(theta) = R diag(EI_flap, EI_edge) R^T:  k_oo = EI_f c^2 + EI_e s^2,  k_ii = EI_f s^2 + EI_e c^2,
+                                                k_oi = (EI_f - EI_e) s c,
+
+(c, s = cos, sin theta; for EI_e > EI_f, k_oi < 0 at positive theta: in this frame the formula
+k_oi = (EI_e - EI_f) s c of a frame whose in-plane axis points against the rotation changes sign),
+times the element's Hermite matrix (a Kronecker structure, :func:`~.planar.coupled_bending`), and
+its damping R diag(mu_f EI_f, mu_e EI_e) R^T (R = mu K per family). The element's theta is the
+pitch input plus the length-weighted mean of its half-sections' principal twist and elastic twist.
+The principal twist is the structural twist of a schema-2 file (ElastoDyn's StrcTwst); a schema-1
+file has none, so there the principal axes follow the chord (its aerodynamic twist), an
+assumption. The strain energy V = 1/2 sum_e d_e^T (k(theta_e) (x) k_1) d_e depends on theta, so the
+bending does work on the pitch: its generalised moment -dV/dtheta_e, per length
+(EI_e - EI_f) [(v''^2 - w''^2) s c + v'' w'' cos 2 theta] with w, v the out-of-plane and in-plane
+deflections (the bending-torsion term of the nonlinear torsion equation of Hodges & Dowell 1974,
+NASA TN D-7818), acts on the torsion of the element's two half-sections (on the root's pitch
+port when the blade is rigid in torsion), which closes the power balance (the pitch input
+integrates the root's pitch rate: ``integrated``).
+Centrifugal stiffening (isotropic), spin softening (in-plane translations) and the lumped rotary
+inertias stay per plane: rotating the rotary inertias as well moves the first three frequencies of
+the khaouch2016_consistent blade by less than 1e-4 at 20 deg pitch (the NREL 5 MW's are the
+isotropic m h^2 / 12 of its segments, unchanged). With ``"rotor-plane"`` (the paper's file) the
+axes stay in the rotor plane: flap and edge uncoupled, as paper eqs. 12-17. Bending and torsion
+are otherwise uncoupled (no section offsets in the inertia).
 
 The beams read the section stiffnesses EI_flap, EI_edge, GJ and rotary inertias of
 :class:`~wecs_ocp.parameters.BladeParams`. A schema-1 (material-form) blade has EI = E I and its
@@ -57,12 +88,23 @@ from .beam import (
     RodMesh,
     beam_mesh,
     classical_matrices,
+    coupled_classical_matrices,
+    element_mean,
+    element_weights,
     modes_from_matrices,
     refine,
     rod_classical_matrices,
     rod_mesh,
 )
-from .planar import PlanarExpressions, beam_expressions, interleave, rod_expressions
+from .planar import (
+    CoupledBending,
+    PlanarExpressions,
+    beam_expressions,
+    coupled_bending,
+    deformation_rate,
+    interleave,
+    rod_expressions,
+)
 
 _TOTALS = ("mass", "torsional_inertia")
 _AVERAGE = ("E", "G", "damping", "chord", "twist", "z_a", "y_G", "z_G")
@@ -134,12 +176,18 @@ def stiffness_proportional_mu(M: np.ndarray, K: np.ndarray, zeta: np.ndarray, wh
 
 @dataclass(frozen=True)
 class BladeStructure:
-    """The numeric meshes of one blade: flap and edge beams and the torsion rod (None: rigid in torsion)."""
+    """The numeric meshes of one blade: flap and edge beams and the torsion rod (None: rigid in torsion).
+
+    axes : (n,) (rad) the angle of each element's principal axes from the rotor plane at zero pitch
+    (its half-sections' principal twist, by length), or None: the bending stays in the rotor plane
+    (``principal_axes = "rotor-plane"``). The flap and edge meshes hold the principal values.
+    """
 
     params: BladeParams
     flap: BeamMesh
     edge: BeamMesh
     torsion: RodMesh | None
+    axes: np.ndarray | None = None
 
     @property
     def n(self) -> int:
@@ -153,10 +201,12 @@ class BladeStructure:
 def blade_structure(blade: BladeParams, sections: int | None = None) -> BladeStructure:
     """Meshes of the blade, refined to ``sections`` sections (default: the file's)."""
     b = refine_blade(blade, sections) if sections else blade
+    axes = _ro(element_mean(b.length, b.principal_twist)) if b.principal_axes == "rotating" else None
     if b.form == "material":
         flap = beam_mesh(b.length, b.EI_flap, b.mass, b.rotary_flap, b.damping, r0=b.hub_radius)
         edge = beam_mesh(b.length, b.EI_edge, b.mass, b.rotary_edge, b.damping, r0=b.hub_radius)
-        return BladeStructure(params=b, flap=flap, edge=edge, torsion=rod_mesh(b.length, b.GJ, b.torsional_inertia, b.damping))
+        return BladeStructure(params=b, flap=flap, edge=edge, torsion=rod_mesh(b.length, b.GJ, b.torsional_inertia, b.damping),
+                              axes=axes)
     meshes = []
     for EI, rotary, zeta, what in ((b.EI_flap, b.rotary_flap, b.damping_ratio_flap, "flap"),
                                    (b.EI_edge, b.rotary_edge, b.damping_ratio_edge, "edge")):
@@ -169,7 +219,7 @@ def blade_structure(blade: BladeParams, sections: int | None = None) -> BladeStr
         M, K, _ = rod_classical_matrices(rod_mesh(b.length, b.GJ, b.torsional_inertia, np.zeros(b.n_sections)))
         mu = stiffness_proportional_mu(M, K, b.damping_ratio_torsion, "torsion")
         tors = rod_mesh(b.length, b.GJ, b.torsional_inertia, np.full(b.n_sections, mu))
-    return BladeStructure(params=b, flap=meshes[0], edge=meshes[1], torsion=tors)
+    return BladeStructure(params=b, flap=meshes[0], edge=meshes[1], torsion=tors, axes=axes)
 
 
 def blade_component(structure: BladeStructure, name: str = "blade1", *, blade: int = 0, gravity: float = 0.0
@@ -184,7 +234,8 @@ def blade_component(structure: BladeStructure, name: str = "blade1", *, blade: i
     rate of section centre i; ``flap.d{i}``, ``flap.phi{i}`` (m, rad) deformation of element i;
     the same for ``edge``; ``tors.w{i}`` (rad/s) and ``tors.phi{i}`` (rad), unless the blade is
     rigid in torsion: then it is also massless in pitch (its pitch inertia belongs to the servo),
-    every section turns with the root and the root moment balances the section moments.
+    every section turns with the root and the root moment balances the section moments (with
+    turning principal axes, the bending's -dV/dtheta among them).
 
     Ports
     -----
@@ -197,7 +248,9 @@ def blade_component(structure: BladeStructure, name: str = "blade1", *, blade: i
         ``s{i}.f_tangential`` N in the direction of rotation, ``s{i}.m_pitch`` N m towards
         feather), flow out (``s{i}.v_axial``, ``s{i}.v_tangential`` m/s, ``s{i}.w_pitch`` rad/s).
 
-    Signal input ``omega`` (rad/s): rotor speed of the centrifugal stiffening (modulating).
+    Signal input ``omega`` (rad/s): rotor speed of the centrifugal stiffening (modulating). With
+    principal axes turning (``structure.axes`` set) also ``pitch`` (rad, the root's pitch angle,
+    towards feather), integrated from ``root_tors.w``.
     Outputs also ``s{i}.flap_deflection``, ``s{i}.edge_deflection`` (m) and ``s{i}.torsion``
     (rad) relative to the root, and ``tip.flap_deflection``, ``tip.edge_deflection`` (m).
     """
@@ -213,11 +266,18 @@ def blade_component(structure: BladeStructure, name: str = "blade1", *, blade: i
     zeros = ca.SX.zeros(n)
     f_gravity = ca.DM(structure.edge.mass) * gravity * ca.sin(psi) if gravity else zeros   # edgewise weight (N)
     axial = -gravity * ca.cos(psi) if gravity else 0.0                                     # radial weight per mass
-    flap = beam_expressions(structure.flap, Vf, df, root_f, interleave(fa, zeros), omega, axial=axial)
+    axes = structure.axes
+    coupled = axes is not None
+    pitch = sx("pitch") if coupled else ca.SX(0, 1)
+    bend = _coupled_bending(structure, axes, pitch, Vf, df, root_f, Ve, de, root_e, pt) if axes is not None else None
+    flap = beam_expressions(structure.flap, Vf, df, root_f, interleave(fa, zeros), omega, axial=axial,
+                            elastic_stress=bend.stress_flap if bend else None)
     edge = beam_expressions(structure.edge, Ve, de, root_e, interleave(ft + f_gravity, zeros), omega,
-                            spin_softening=True, axial=axial)
-    tors = _rigid_torsion(n, root_t, mp) if structure.torsion is None else rod_expressions(structure.torsion, Wt, pt,
-                                                                                              root_t, mp)
+                            spin_softening=True, axial=axial, elastic_stress=bend.stress_edge if bend else None)
+    # the bending's moment -dV/dtheta on the sections' torsion (element e's on its two half-sections)
+    moments = mp + ca.mtimes(ca.DM(element_weights(structure.params.length).T), bend.torque) if bend else mp
+    tors = _rigid_torsion(n, root_t, moments) if structure.torsion is None else rod_expressions(structure.torsion, Wt, pt,
+                                                                                                   root_t, moments)
 
     states = []
     for beam in ("flap", "edge"):
@@ -242,7 +302,9 @@ def blade_component(structure: BladeStructure, name: str = "blade1", *, blade: i
     inputs += [Signal("omega", "rad/s", "rotor speed (centrifugal stiffening)")]
     if gravity:
         inputs += [Signal("psi", "rad", "azimuth of the blade (gravity)")]
-    u = ca.vertcat(root_f, root_e, root_t, fa, ft, mp, omega, psi)
+    if coupled:
+        inputs += [Signal("pitch", "rad", "pitch angle of the root (turns the principal axes)")]
+    u = ca.vertcat(root_f, root_e, root_t, fa, ft, mp, omega, psi, pitch)
 
     h_tip = 0.5 * structure.params.length[-1]
     outputs = [Signal("root_flap.force", "N"), Signal("root_flap.moment", "N*m", role="root_flap_moment"),
@@ -275,10 +337,24 @@ def blade_component(structure: BladeStructure, name: str = "blade1", *, blade: i
                   Port(f"s{i}_pitch", f"s{i}.m_pitch", f"s{i}.w_pitch", "effort")]
     return with_blade(make_component(
         name, states=states, x=x, ode=ode, inputs=inputs, u=u, outputs=outputs, y=ca.vertcat(*y), ports=ports,
-        energy=flap.energy + edge.energy + tors.energy,
-        dissipation=flap.dissipation + edge.dissipation + tors.dissipation,
-        modulating=("omega", "psi") if gravity else ("omega",), meta=meta,
+        energy=flap.energy + edge.energy + tors.energy + (bend.energy if bend else 0.0),
+        dissipation=flap.dissipation + edge.dissipation + tors.dissipation + (bend.dissipation if bend else 0.0),
+        modulating=("omega", "psi") if gravity else ("omega",), integrated=(("pitch", "root_tors.w"),) if coupled else (),
+        meta=meta,
     ), blade)
+
+
+def _coupled_bending(structure: BladeStructure, axes: np.ndarray, pitch: ca.SX, Vf: ca.SX, df: ca.SX, root_f: ca.SX,
+                     Ve: ca.SX, de: ca.SX, root_e: ca.SX, twist: ca.SX) -> CoupledBending:
+    """The flap and edge bending of principal axes at pitch + ``axes`` (the elements' principal twist,
+    rad) + elastic twist per element (the length-weighted mean of its half-sections' elastic twist,
+    none when rigid)."""
+    W = element_weights(structure.params.length)
+    angle = pitch + ca.DM(axes)
+    if twist.numel():
+        angle = angle + ca.mtimes(ca.DM(W), ca.cumsum(twist))
+    return coupled_bending(structure.flap, structure.edge, df, de, deformation_rate(structure.flap, Vf, root_f),
+                           deformation_rate(structure.edge, Ve, root_e), angle)
 
 
 def _rigid_torsion(n: int, root_rate: ca.SX, moments: ca.SX) -> PlanarExpressions:
@@ -292,33 +368,59 @@ def _rigid_torsion(n: int, root_rate: ca.SX, moments: ca.SX) -> PlanarExpression
 def blade_modes(blade: BladeParams, sections: int | None = None, rotor_speed_rpm: float = 0.0) -> ModalResult:
     """Clamped-root modes of one blade, rotating at ``rotor_speed_rpm`` (rpm).
 
-    Flap, edge and torsion are uncoupled; each family's modes are named by their order
-    ("blade 1st flap", "blade 2nd edge", "blade 1st torsion", ...), all sorted by frequency.
-    A blade rigid in torsion has no torsion modes.
+    Each family's modes are named by their order ("blade 1st flap", "blade 2nd edge", "blade 1st
+    torsion", ...), all sorted by frequency. With ``principal_axes = "rotating"`` flap and edge
+    bending are coupled through the principal axes at zero pitch (the principal twist alone,
+    :func:`~.beam.coupled_classical_matrices`), and a mode is flap or edge by the plane its
+    translations move most in; with ``"rotor-plane"`` they are uncoupled. Torsion is uncoupled from
+    bending about the undeflected blade. A blade rigid in torsion has no torsion modes.
     """
     s = blade_structure(blade, sections)
     omega = rotor_speed_rpm * np.pi / 30.0
-    families = [("flap", classical_matrices(s.flap, omega), s.flap.x),
-                ("edge", classical_matrices(s.edge, omega, spin_softening=True), s.edge.x)]
+    families: list[tuple[str | tuple[str, ...], tuple[np.ndarray, np.ndarray, np.ndarray], np.ndarray]] = [
+        ("flap", classical_matrices(s.flap, omega), s.flap.x),
+        ("edge", classical_matrices(s.edge, omega, spin_softening=True), s.edge.x)]
+    if s.axes is not None:
+        families = [(("flap", "edge"), coupled_classical_matrices(s.flap, s.edge, s.axes, omega), s.flap.x)]
     if s.torsion is not None:
         families.append(("torsion", rod_classical_matrices(s.torsion), s.torsion.x))
     return _collect("blade", families, s.n, rotor_speed_rpm)
 
 
-def _collect(component: str, families: list[tuple[str, tuple[np.ndarray, np.ndarray, np.ndarray], np.ndarray]],
-             sections: int, rpm: float) -> ModalResult:
-    """Combine uncoupled families into one sorted, named ModalResult with block-diagonal shapes."""
+def _family_names(component: str, labels: tuple[str, ...], M: np.ndarray, shapes: np.ndarray) -> list[str]:
+    """Names of the modes of a block of several planes (DOFs plane by plane): each mode is of the
+    plane that holds most of its kinetic energy (phi^T M phi over the plane's DOFs), numbered in
+    that plane's order."""
+    per_plane = shapes.shape[0] // len(labels)
+    energy = np.diag(M)[:, None] * shapes**2
+    size = np.stack([np.sum(energy[k * per_plane:(k + 1) * per_plane], axis=0) for k in range(len(labels))])
+    count = dict.fromkeys(labels, 0)
+    names = []
+    for k in np.argmax(size, axis=0):
+        count[labels[k]] += 1
+        names.append(f"{component} {ordinal(count[labels[k]])} {labels[k]}")
+    return names
+
+
+def _collect(component: str, families: list[tuple[str | tuple[str, ...], tuple[np.ndarray, np.ndarray, np.ndarray],
+                                               np.ndarray]], sections: int, rpm: float) -> ModalResult:
+    """Combine uncoupled families into one sorted, named ModalResult with block-diagonal shapes.
+
+    A family labelled by a tuple of names is a coupled block of those bending planes, DOFs plane by
+    plane (:func:`_family_names`)."""
     freqs, zetas, names, blocks, dof_names, positions = [], [], [], [], [], []
     for label, (M, K, D), x in families:
         w, z, phi = modes_from_matrices(M, K, D)
         freqs.append(w / (2 * np.pi))
         zetas.append(z)
-        names += [f"{component} {ordinal(k + 1)} {label}" for k in range(len(w))]
+        planes = label if isinstance(label, tuple) else (label,)
+        names += _family_names(component, planes, M, phi) if isinstance(label, tuple) else \
+            [f"{component} {ordinal(k + 1)} {label}" for k in range(len(w))]
         blocks.append(phi)
-        per_node = phi.shape[0] // len(x)
+        per_node = phi.shape[0] // (len(x) * len(planes))
         kinds = ("w", "theta") if per_node == 2 else ("theta",)
-        dof_names += [f"{label}.{kind}{i + 1}" for i in range(len(x)) for kind in kinds]
-        positions += [float(xi) for xi in x for _ in kinds]
+        dof_names += [f"{plane}.{kind}{i + 1}" for plane in planes for i in range(len(x)) for kind in kinds]
+        positions += [float(xi) for _ in planes for xi in x for _ in kinds]
     f = np.concatenate(freqs)
     order = np.argsort(f, kind="stable")
     size = sum(b.shape[0] for b in blocks)
