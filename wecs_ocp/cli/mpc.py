@@ -9,11 +9,17 @@ import numpy as np
 
 from ..errors import Interrupted, ParameterError, TrimError, sigint_received
 from ..files import output_dir
+from ..model.aero.dynamic_inflow import DYNAMIC_INFLOW
+from ..model.aero.dynamic_stall import DYNAMIC_STALL
 from .common import add_json, add_quiet, add_turbine, emit_json, progress, turbine_from
 from .info import paper_turbine_only
 
 if TYPE_CHECKING:
+    from ..mpc.closed_loop import PlantOptions
     from ..mpc.nmpc import NmpcSettings
+    from ..parameters import Turbine
+    from ..wind import WindSeries
+    from ..wind_field import WindBox
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -32,6 +38,19 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--controller", choices=("mpc", "pi", "both"), default="both", help="which controller(s) to run")
     p.add_argument("--plant", choices=("dq", "paper", "model"), default="dq",
                    help="plant: full turbine with dq (default) or abc generator, or the control model itself")
+    p.add_argument("--dynamic-inflow", choices=DYNAMIC_INFLOW, default="none",
+                   help="the full plant's section BEM: none (quasi-steady induction, the paper's; default) or oye (Øye's "
+                        "filters on the induced velocities); the MPC's model stays quasi-steady")
+    p.add_argument("--dynamic-stall", choices=DYNAMIC_STALL, default="none",
+                   help="the full plant's lift: none (static polar, the paper's; default) or oye (Øye's separation point)")
+    p.add_argument("--gravity", action=argparse.BooleanOptionalAction, default=None,
+                   help="the weight of the blades, hub and nacelle on the full plant, g = the turbine file's "
+                        "environment.g (m/s^2) (default: the turbine file's environment.gravity)")
+    p.add_argument("--full-field", action="store_true",
+                   help="turbulence: a full-field box from PyConTurb (11 x 11 points over the rotor, IEC coherence, shear "
+                        "0.2, time step the sample time, --mean-wind, --ti, --seed) that the full plant's blade sections "
+                        "sample as they turn; the controllers and the plant's hub input take its rotor-effective wind "
+                        "(default: the rotor-effective wind of a hub-point series for the whole disc)")
     p.add_argument("--estimator", choices=("ekf", "full-state"), default="ekf", help="MPC state: EKF (default) or full state")
     p.add_argument("--preview", choices=("persistence", "perfect"), default="persistence",
                    help="MPC wind over the horizon: the estimate held (default) or the true future wind")
@@ -53,8 +72,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=run_mpc)
 
 
-def _wind(args: argparse.Namespace, hub_height: float, diameter: float, dt: float):  # noqa: ANN202
+def _wind(args: argparse.Namespace, turbine: Turbine) -> WindSeries | WindBox:
+    """The run's wind: the gust, the rotor-effective wind of a hub-point series, or (--full-field) a box."""
     from ..wind import extreme_operating_gust, rotor_effective, turbulence
+    hub_height, diameter, dt = turbine.turbine.hub_height, 2 * turbine.rotor_radius, args.sample_time
+    if args.full_field:
+        from ..wind_field import box_from_pyconturb
+        from .wind_box import FULL_FIELD_GRID
+        return box_from_pyconturb(args.mean_wind, args.ti, hub_height, turbine.rotor_radius, args.t_end + 1.0, dt,
+                                  args.seed, FULL_FIELD_GRID, FULL_FIELD_GRID)
     if args.wind == "eog":
         return extreme_operating_gust(args.mean_wind, args.t_end / 4, args.t_end + 1.0, rotor_diameter=diameter,
                                       hub_height=hub_height, dt=dt)
@@ -73,6 +99,34 @@ def _check(args: argparse.Namespace) -> None:
         raise ParameterError(f"--sample-time {args.sample_time:g} s is longer than --t-end {args.t_end:g} s")
     if args.horizon < 2:
         raise ParameterError(f"--horizon must be at least 2 samples, got {args.horizon}")
+    _check_plant(args)
+
+
+def _check_plant(args: argparse.Namespace) -> None:
+    """Refuse plant options the chosen plant or wind cannot take."""
+    chosen = [f"--{k.replace('_', '-')} {getattr(args, k)}" for k in ("dynamic_inflow", "dynamic_stall")
+              if getattr(args, k) != "none"]
+    chosen += [] if args.gravity is None else ["--gravity" if args.gravity else "--no-gravity"]
+    chosen += ["--full-field"] if args.full_field else []
+    if args.plant == "model" and chosen:
+        raise ParameterError(f"{chosen[0]}: the control model as the plant (--plant model) has the quasi-steady "
+                             "aerodynamic surface, no gravity and one wind for the disc; use --plant dq")
+    unsteady = [c for c in chosen if c.startswith("--dynamic")]
+    if args.plant == "paper" and unsteady:
+        raise ParameterError(f"{unsteady[0]}: the paper plant starts from the trim of its dq twin, which has no "
+                             "unsteady-aerodynamics states; use --plant dq")
+    if args.full_field and args.wind != "turbulence":
+        raise ParameterError(f"--full-field generates the IEC normal turbulence as a box; drop --wind {args.wind} or "
+                             "--full-field")
+    if args.full_field and not args.ti > 0:
+        raise ParameterError(f"--full-field needs a positive --ti (the box's turbulence intensity), got {args.ti:g}")
+
+
+def plant_options(args: argparse.Namespace) -> PlantOptions:
+    """The full plant's options from the command line."""
+    from ..mpc.closed_loop import PlantOptions
+
+    return PlantOptions(dynamic_inflow=args.dynamic_inflow, dynamic_stall=args.dynamic_stall, gravity=args.gravity)
 
 
 def nmpc_settings(args: argparse.Namespace, grid: str) -> NmpcSettings:
@@ -88,7 +142,7 @@ def nmpc_settings(args: argparse.Namespace, grid: str) -> NmpcSettings:
 def run_mpc(args: argparse.Namespace) -> int:
     from ..linear.surface import reference_wind
     from ..mpc.baseline import PiSettings
-    from ..mpc.closed_loop import ClosedLoopSettings, metrics, run_closed_loop
+    from ..mpc.closed_loop import ClosedLoopSettings, hub_wind, metrics, run_closed_loop
     from ..mpc.model import control_model
     from ..mpc.nmpc import NmpcController
 
@@ -99,13 +153,17 @@ def run_mpc(args: argparse.Namespace) -> int:
         args.mean_wind = reference_wind(turbine)
     grid = args.grid or ("graded" if args.solver == "rti" else "uniform")
     settings = ClosedLoopSettings(plant=args.plant, estimator=args.estimator, preview=args.preview,
-                                  nmpc=nmpc_settings(args, grid), pi=PiSettings(sample_time=args.sample_time))
-    wind = _wind(args, turbine.turbine.hub_height, 2 * turbine.rotor_radius, args.sample_time)
+                                  plant_options=plant_options(args), nmpc=nmpc_settings(args, grid),
+                                  pi=PiSettings(sample_time=args.sample_time))
+    wind = _wind(args, turbine)
+    hub = hub_wind(turbine, wind, args.t_end, settings)
     model = control_model(turbine)
     which = ["mpc", "pi"] if args.controller == "both" else [args.controller]
     out: dict[str, Any] = {"sample_time_s": args.sample_time, "horizon_s": args.sample_time * args.horizon,
-                           "plant_preset": args.plant, "estimator": args.estimator, "preview": args.preview,
-                           "wind": wind.description, "mean_wind_m_s": args.mean_wind, "t_end_s": args.t_end,
+                           "plant_preset": args.plant,
+                           "plant_options": settings.plant_options.describe(turbine, args.full_field),
+                           "estimator": args.estimator, "preview": args.preview, "wind": hub.description,
+                           "mean_wind_m_s": args.mean_wind, "t_end_s": args.t_end,
                            "solver": args.solver, "grid": grid,
                            "horizon_stages": settings.nmpc.horizon_steps,
                            "collocation_degree": settings.nmpc.collocation_degree}
@@ -120,7 +178,7 @@ def run_mpc(args: argparse.Namespace) -> int:
                                                 progress=lambda t, t_end: _sample_done(t, advance))
             except TrimError as exc:
                 from .linear import trim_failure
-                raise trim_failure(exc, f"of the {args.plant} plant at the first wind sample ({float(wind.speed[0]):.3g} m/s, "
+                raise trim_failure(exc, f"of the {args.plant} plant at the first wind sample ({float(hub.speed[0]):.3g} m/s, "
                                    f"--mean-wind {args.mean_wind:g})", "Try another --mean-wind, or --wind eog") from None
             except Interrupted as exc:
                 if exc.partial is not None:
@@ -135,7 +193,7 @@ def run_mpc(args: argparse.Namespace) -> int:
     if args.json:
         emit_json(out)
         return 0
-    _print(args, wind.description, out, which, results)
+    _print(args, hub.description, out, which, results)
     return 0
 
 
@@ -167,7 +225,10 @@ def _save_partial(args: argparse.Namespace, exc: Interrupted, out: dict[str, Any
 
 
 def _print(args: argparse.Namespace, description: str, out: dict[str, Any], which: list[str], results: dict[str, Any]) -> None:
-    print(f"closed loop, {description}, {args.t_end:g} s, plant {args.plant}, T_s {args.sample_time * 1e3:g} ms, "
+    o = out["plant_options"]
+    physics = "" if args.plant == "model" else (f" (inflow {o['dynamic_inflow']}, stall {o['dynamic_stall']}, gravity "
+                                                f"{'on' if o['gravity'] else 'off'}{', full field' if o['full_field'] else ''})")
+    print(f"closed loop, {description}, {args.t_end:g} s, plant {args.plant}{physics}, T_s {args.sample_time * 1e3:g} ms, "
           f"horizon {out['horizon_s']:g} s, estimator {args.estimator}, preview {args.preview}")
     keys = list(out[which[0]].keys())
     print(f"  {'metric':28s}" + "".join(f"{n:>16s}" for n in which))

@@ -6,6 +6,17 @@ integrated over [t_k, t_k+1] with the command held and the wind linear between i
 t_k and t_k+1 (:class:`~.plant.SampledPlant`). Both controllers start from the same steady
 state at the first wind sample and the pitch that gives rated power there (the control model's).
 
+The full plant's physics beyond the section BEM in the hub wind (:class:`PlantOptions`): Øye's
+dynamic inflow and dynamic stall on every section, the blades' and tower's weight (the turbine
+file's ``environment.gravity``, or overridden), and a full-field wind: given a
+:class:`~wecs_ocp.wind_field.WindBox` as the wind, the plant's sections sample the box as they
+turn (``build_model(..., wind_box=)``, the plant's ``time`` input the closed loop's clock) while
+the controllers see what they see with a point wind: the measurements and, for the perfect
+preview and the full-state feedback, the box's rotor-effective wind
+(:meth:`~wecs_ocp.wind_field.WindBox.rotor_effective`), which is also the plant's hub input. The
+MPC keeps its control model (quasi-steady surface, no gravity, one wind for the disc) whatever
+the plant.
+
 Metrics (:func:`metrics`, the keys of ``wecs-ocp mpc --json``): power mean, RMS error against
 rated and maximum; pitch travel (sum of |delta beta|, deg) and the standard deviation of the
 pitch rate (deg/s); the largest motor current (A, any blade); damage-equivalent loads by
@@ -25,9 +36,12 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..errors import Interrupted, ParameterError, is_interrupt, sigint_received
+from ..model.aero.dynamic_inflow import DYNAMIC_INFLOW
+from ..model.aero.dynamic_stall import DYNAMIC_STALL
 from ..model.turbine import build_model
-from ..parameters import Turbine
+from ..parameters import Turbine, with_changes
 from ..wind import WindSeries
+from ..wind_field import WindBox
 from .baseline import GainScheduledPi, PiSettings, power_resonance
 from .estimator import EkfSettings, ExtendedKalmanFilter
 from .model import MEASUREMENTS, ControlModel, control_model
@@ -36,6 +50,52 @@ from .plant import ModelPlant, PlantSample, SampledPlant
 
 COLUMNS = ("time", "wind", "power", "generator_speed", "rotor_speed", "pitch", "pitch_rate", "current", "current_max",
            "voltage", "command", "tower_top_acc", "tower_base_moment", "lss_torque", "blade_root_moment", "wind_estimate")
+
+
+@dataclass(frozen=True)
+class PlantOptions:
+    """The full plant's physics options (the ``dq`` and ``paper`` plants; the control model as the plant has none).
+
+    Attributes
+    ----------
+    dynamic_inflow : {"none", "oye"}
+        The section BEM quasi-steady, or with Øye's filters on the induced velocities
+        (:mod:`~wecs_ocp.model.aero.dynamic_inflow`).
+    dynamic_stall : {"none", "oye"}
+        The static polar, or Øye's separation-point model (:mod:`~wecs_ocp.model.aero.dynamic_stall`).
+    gravity : bool, optional
+        The weight of the blades, hub and nacelle on the plant (the blade sections' gravity loads as
+        they turn); None: the turbine file's ``environment.gravity``.
+    """
+
+    dynamic_inflow: str = "none"
+    dynamic_stall: str = "none"
+    gravity: bool | None = None
+
+    def __post_init__(self) -> None:
+        for label, value, allowed in (("dynamic_inflow", self.dynamic_inflow, DYNAMIC_INFLOW),
+                                      ("dynamic_stall", self.dynamic_stall, DYNAMIC_STALL)):
+            if value not in allowed:
+                raise ParameterError(f"PlantOptions: {label} '{value}' is not known; expected one of {', '.join(allowed)}")
+        if self.gravity is not None and not isinstance(self.gravity, bool):
+            raise ParameterError(f"PlantOptions: gravity must be True, False or None (the turbine file's), got "
+                                 f"{self.gravity!r}")
+
+    @property
+    def unsteady(self) -> bool:
+        """Whether the plant has dynamic inflow or dynamic stall."""
+        return (self.dynamic_inflow, self.dynamic_stall) != ("none", "none")
+
+    def plant_turbine(self, turbine: Turbine) -> Turbine:
+        """``turbine`` with the plant's gravity (itself when the option is None or the file's)."""
+        if self.gravity is None or self.gravity == turbine.environment.gravity:
+            return turbine
+        return with_changes(turbine, environment={"gravity": self.gravity})
+
+    def describe(self, turbine: Turbine, full_field: bool) -> dict[str, str | bool]:
+        """The options as the plant runs them (gravity resolved against ``turbine``), for a JSON echo."""
+        return {"dynamic_inflow": self.dynamic_inflow, "dynamic_stall": self.dynamic_stall,
+                "gravity": bool(self.plant_turbine(turbine).environment.gravity), "full_field": full_field}
 
 
 @dataclass(frozen=True)
@@ -54,6 +114,9 @@ class ClosedLoopSettings:
     pi_notch : bool
         Give the PI the notch of :func:`~.baseline.power_resonance` on the full plant (at the run's
         mean wind) unless ``pi.notch_frequency`` is set; the control-model plant has no notch.
+    plant_options : PlantOptions
+        The full plant's dynamic inflow, dynamic stall and gravity (default: none, none, the
+        turbine file's gravity). The full-field wind is the run's wind (:func:`run_closed_loop`).
     nmpc : NmpcSettings; pi : PiSettings; ekf : EkfSettings
     """
 
@@ -61,6 +124,7 @@ class ClosedLoopSettings:
     estimator: str = "ekf"
     preview: str = "persistence"
     pi_notch: bool = True
+    plant_options: PlantOptions = field(default_factory=PlantOptions)
     nmpc: NmpcSettings = field(default_factory=NmpcSettings)
     pi: PiSettings = field(default_factory=PiSettings)
     ekf: EkfSettings = field(default_factory=EkfSettings)
@@ -72,6 +136,15 @@ class ClosedLoopSettings:
             if value not in allowed:
                 raise ParameterError(f"ClosedLoopSettings: {label} '{value}' is not known; expected one of "
                                      f"{', '.join(allowed)}")
+        o = self.plant_options
+        if self.plant == "model" and (o.unsteady or o.gravity is not None):
+            raise ParameterError("ClosedLoopSettings: the control model as the plant (plant 'model') has the quasi-steady "
+                                 "aerodynamic surface and no gravity loads; dynamic inflow, dynamic stall and gravity are "
+                                 "options of the full plant: use plant 'dq' or drop the plant options")
+        if self.plant == "paper" and o.unsteady:
+            raise ParameterError("ClosedLoopSettings: the paper plant (abc generator) starts from the trim of its dq twin, "
+                                 "which has no dynamic-inflow or dynamic-stall states; use plant 'dq' with "
+                                 f"dynamic_inflow '{o.dynamic_inflow}', dynamic_stall '{o.dynamic_stall}'")
         if abs(self.nmpc.sample_time - self.pi.sample_time) > 1e-12:
             raise ParameterError(f"ClosedLoopSettings: the MPC and PI sample times differ ({self.nmpc.sample_time} s, "
                                  f"{self.pi.sample_time} s); give both the same")
@@ -97,15 +170,39 @@ class ClosedLoopResult:
     notch_frequency: float | None = None
 
 
-def _plant(turbine: Turbine, settings: ClosedLoopSettings, controller: str, model: ControlModel) -> SampledPlant | ModelPlant:
+def _plant(turbine: Turbine, settings: ClosedLoopSettings, controller: str, model: ControlModel,
+           box: WindBox | None) -> SampledPlant | ModelPlant:
     pitch_input = "voltage" if controller == "mpc" else "angle"
     if settings.plant == "model":
         return ModelPlant(model, settings.sample_time, pitch_input=pitch_input)
-    return SampledPlant(build_model(turbine, settings.plant, pitch_input=pitch_input), settings.sample_time,
-                        roles=model.state_roles)
+    o = settings.plant_options
+    full = build_model(o.plant_turbine(turbine), settings.plant, pitch_input=pitch_input, dynamic_inflow=o.dynamic_inflow,
+                       dynamic_stall=o.dynamic_stall, wind_box=box)
+    return SampledPlant(full, settings.sample_time, roles=model.state_roles)
 
 
-def run_closed_loop(turbine: Turbine, wind: WindSeries, t_end: float, controller: str = "mpc",
+def hub_wind(turbine: Turbine, wind: WindSeries | WindBox, t_end: float, settings: ClosedLoopSettings) -> WindSeries:
+    """The wind the controllers see and the plant's hub input: ``wind`` itself, or a box's rotor-effective wind.
+
+    Raises
+    ------
+    ParameterError
+        A box with the control model as the plant, or a box shorter than ``t_end`` (s).
+    """
+    if not isinstance(wind, WindBox):
+        return wind
+    if settings.plant == "model":
+        raise ParameterError("run_closed_loop: a wind box is sampled by the full plant's blade sections; the control "
+                             "model as the plant (plant 'model') takes one wind: use plant 'dq', or pass "
+                             "box.rotor_effective(turbine.rotor_radius) as the wind")
+    span = float(wind.time[-1] - wind.time[0])
+    if span < t_end - 1e-9:
+        raise ParameterError(f"run_closed_loop: the wind box '{wind.description}' lasts {span:g} s, shorter than the run "
+                             f"(t_end {t_end:g} s); generate a box of at least {t_end:g} s or shorten the run")
+    return wind.rotor_effective(turbine.rotor_radius, turbine.turbine.hub_height)
+
+
+def run_closed_loop(turbine: Turbine, wind: WindSeries | WindBox, t_end: float, controller: str = "mpc",
                     settings: ClosedLoopSettings | None = None, *, model: ControlModel | None = None,
                     nmpc: NmpcController | None = None,
                     progress: Callable[[float, float], None] | None = None) -> ClosedLoopResult:
@@ -114,8 +211,10 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries, t_end: float, controller
     Parameters
     ----------
     turbine : Turbine
-    wind : WindSeries
-        Hub-height wind (m/s).
+    wind : WindSeries or WindBox
+        Hub-height wind (m/s), or a full-field box (the time axis from its first time) that the full
+        plant's sections sample as they turn; the controllers and the plant's hub input then take
+        its rotor-effective wind (:func:`hub_wind`), and ``data["wind"]`` is that.
     t_end : float (s)
     controller : {"mpc", "pi"}
     settings : ClosedLoopSettings, optional
@@ -129,7 +228,7 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries, t_end: float, controller
     Raises
     ------
     ParameterError
-        Unknown controller, t_end not positive.
+        Unknown controller, t_end not positive, a box the run cannot take (:func:`hub_wind`).
     SimulationError
         The plant integration failed.
     Interrupted
@@ -140,12 +239,14 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries, t_end: float, controller
         raise ParameterError(f"run_closed_loop: controller '{controller}' is not known; expected 'mpc' or 'pi'")
     if not t_end > 0:
         raise ParameterError(f"run_closed_loop: t_end must be positive, got {t_end}")
+    box = wind if isinstance(wind, WindBox) else None
+    wind = hub_wind(turbine, wind, t_end, s)
     cm = model or control_model(turbine)
     Ts = s.sample_time
     n = int(round(t_end / Ts))
     times = Ts * np.arange(n + 1)
     v = wind(times)
-    plant = _plant(turbine, s, controller, cm)
+    plant = _plant(turbine, s, controller, cm, box)
     x_eq, _ = cm.steady_state(float(v[0]), power=cm.params["rated_power"]) if v[0] > cm.params["rated_wind"] else \
         cm.steady_state(float(v[0]), pitch=cm.params["pitch_min"])
     pitch0 = float(np.clip(x_eq[cm.index("pitch")], cm.params["pitch_min"], cm.params["pitch_max"]))
@@ -171,7 +272,7 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries, t_end: float, controller
         pi = GainScheduledPi(cm, pi_settings, pitch0=pitch0)
     try:
         for k in range(n):
-            meas: PlantSample = plant.sample(x, command, float(v[k]))
+            meas: PlantSample = plant.sample(x, command, float(v[k]), float(times[k]))
             wind_est = float(v[k])
             if controller == "mpc":
                 if ekf is not None:
@@ -179,7 +280,7 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries, t_end: float, controller
                     ekf.update(y, meas.voltage)
                     x_est, wind_est = ekf.state, ekf.wind
                 else:
-                    x_est = plant.full_state(x, command, float(v[k]))
+                    x_est = plant.full_state(x, command, float(v[k]), float(times[k]))
                 preview = wind(times[k] + mpc.settings.stage_starts) if s.preview == "perfect" else wind_est
                 try:
                     step: MpcStep = mpc.step(x_est, preview)
@@ -202,7 +303,7 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries, t_end: float, controller
             rows.append([times[k], v[k], meas.power, meas.generator_speed, meas.rotor_speed, meas.pitch, meas.pitch_rate,
                          meas.current, meas.current_max, meas.voltage, command, meas.tower_top_acc, meas.tower_base_moment,
                          meas.lss_torque, meas.blade_root_moment, wind_est])
-            x = plant.step(x, command, float(v[k]), float(v[k + 1]))
+            x = plant.step(x, command, float(v[k]), float(v[k + 1]), float(times[k]))
             if progress is not None:
                 progress(float(times[k + 1]), float(times[-1]))
     except (KeyboardInterrupt, RuntimeError, Interrupted) as exc:

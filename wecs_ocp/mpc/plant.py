@@ -3,10 +3,12 @@
 :class:`SampledPlant` builds ONE CasADi integrator over one sample interval (CVODES, BDF: the
 ``dq``/``paper`` models are stiff and have no algebraic variables; IDAS when they do) with the
 held inputs and the wind at both ends of the interval as parameters; the wind is linear over the
-interval (exact for a wind series sampled at the sample time). It is created once and called
-per sample. The control inputs are the pitch commands of the model's ``pitch_input``: the motor
-voltage (the MPC's) or the pitch reference of the servos' own position loop (the PI's); the same
-collective value goes to every blade.
+interval (exact for a wind series sampled at the sample time). A plant built with a wind box
+(``build_model(..., wind_box=)``) has an input of role ``time``, the box's clock: the integrator
+takes the sample's start time as one more parameter and the input runs from it with the
+integration. It is created once and called per sample. The control inputs are the pitch
+commands of the model's ``pitch_input``: the motor voltage (the MPC's) or the pitch reference of
+the servos' own position loop (the PI's); the same collective value goes to every blade.
 
 :class:`ModelPlant` is the control model's own DAE as the plant (no model mismatch), for the tests.
 """
@@ -89,15 +91,18 @@ class SampledPlant:
         dae = model.dae
         self._pitch_idx = [dae.index("u", n) for n in model.pitch_inputs()]
         i_wind, i_grid = dae.role("u", "wind"), dae.role("u", "grid_voltage")
+        self._clock = dae.find("u", role="time")   # a wind box's clock, if the plant has one
 
-        def inputs(tau: ca.MX, par: ca.MX) -> ca.MX:   # par: command, wind at the start and at the end
+        def inputs(tau: ca.MX, par: ca.MX) -> ca.MX:   # par: command, wind at the start and at the end, start time
             u = [ca.MX(0.0)] * dae.n_u
             u[i_wind] = par[1] + (par[2] - par[1]) * tau / sample_time
             u[i_grid] = ca.MX(1.0)
             for i in self._pitch_idx:
                 u[i] = par[0]
+            for i in self._clock:
+                u[i] = par[3] + tau
             return ca.vertcat(*u)
-        self._integrator = dae_integrator(dae, sample_time, inputs, 3, rtol=rtol, atol=atol, max_order=max_order,
+        self._integrator = dae_integrator(dae, sample_time, inputs, 4, rtol=rtol, atol=atol, max_order=max_order,
                                           name="plant")
         self._z = np.zeros(dae.n_z)
         sig = model.signals
@@ -115,12 +120,15 @@ class SampledPlant:
         self._has_root = "blade1_root_flap_moment" in sig
         self._full = _full_state_map(model, xs, us, y_all, tuple(roles)) if roles else None
 
-    def input_vector(self, command: float, wind: float) -> np.ndarray:
+    def input_vector(self, command: float, wind: float, time: float = 0.0) -> np.ndarray:
+        """The DAE's inputs: the collective ``command``, the hub ``wind`` (m/s), the grid at 1 pu and,
+        with a wind box, its clock at ``time`` (s)."""
         dae = self.model.dae
         u = np.zeros(dae.n_u)
         u[dae.role("u", "wind")] = wind
         u[dae.role("u", "grid_voltage")] = 1.0
         u[self._pitch_idx] = command
+        u[self._clock] = time
         return u
 
     def initial_state(self, wind: float, pitch: float) -> tuple[np.ndarray, float]:
@@ -139,8 +147,9 @@ class SampledPlant:
         current = float(np.mean([op.x[i] for i in angle.dae.find("x", role="pitch_current")]))
         return x, m.turbine.pitch.armature_resistance * current
 
-    def step(self, x: np.ndarray, command: float, wind0: float, wind1: float) -> np.ndarray:
-        """State after one sample with ``command`` held and the wind going linearly from wind0 to wind1.
+    def step(self, x: np.ndarray, command: float, wind0: float, wind1: float, time: float = 0.0) -> np.ndarray:
+        """State after one sample from ``time`` (s; the wind box's clock, if the plant has one) with
+        ``command`` held and the hub wind going linearly from wind0 to wind1 (m/s).
 
         Raises
         ------
@@ -148,10 +157,11 @@ class SampledPlant:
             The integrator failed.
         """
         check_finite("plant step: state", x, self.model.dae.state_names)
-        check_finite("plant step: command and wind", [command, wind0, wind1], ["command", "wind0", "wind1"])
+        check_finite("plant step: command, wind and time", [command, wind0, wind1, time],
+                     ["command", "wind0", "wind1", "time"])
+        par = [command, wind0, wind1, time]
         try:
-            res = self._integrator(x0=x, p=[command, wind0, wind1], z0=self._z) if self.model.dae.n_z else \
-                self._integrator(x0=x, p=[command, wind0, wind1])
+            res = self._integrator(x0=x, p=par, z0=self._z) if self.model.dae.n_z else self._integrator(x0=x, p=par)
         except (RuntimeError, KeyboardInterrupt) as exc:
             if is_interrupt(exc):
                 raise Interrupted(f"{self.model.dae.name}: interrupted during a sample") from None
@@ -162,8 +172,9 @@ class SampledPlant:
             raise SimulationError(f"{self.model.dae.name}: non-finite state after one sample")
         return xf
 
-    def full_state(self, x: np.ndarray, command: float, wind: float) -> np.ndarray:
-        """The control model's states read from the plant's state (see :func:`_full_state_map`).
+    def full_state(self, x: np.ndarray, command: float, wind: float, time: float = 0.0) -> np.ndarray:
+        """The control model's states read from the plant's state (see :func:`_full_state_map`) at
+        ``time`` (s, the wind box's clock).
 
         Raises
         ------
@@ -175,11 +186,11 @@ class SampledPlant:
             raise ParameterError(f"{self.model.dae.name}: full-state feedback needs the control model's state roles "
                                  "(SampledPlant(..., roles=control_model.state_roles)) and the dq generator's rotor fluxes; "
                                  "the paper plant's generator is in the abc frame: use the EKF (estimator 'ekf')")
-        return np.array(self._full(x, self.input_vector(command, wind))).ravel()
+        return np.array(self._full(x, self.input_vector(command, wind, time))).ravel()
 
-    def sample(self, x: np.ndarray, command: float, wind: float) -> PlantSample:
-        """Measurements and loads at state ``x`` (the command and wind at that instant)."""
-        y = np.array(self._y(x, self.input_vector(command, wind))).ravel()
+    def sample(self, x: np.ndarray, command: float, wind: float, time: float = 0.0) -> PlantSample:
+        """Measurements and loads at state ``x`` (the command, hub wind and time (s) at that instant)."""
+        y = np.array(self._y(x, self.input_vector(command, wind, time))).ravel()
         nb, k = self._nb, len(RECORDED)
         pitch, rate, cur = y[k:k + nb], y[k + nb:k + 2 * nb], y[k + 2 * nb:k + 3 * nb]
         root = float(y[k + 3 * nb]) if self._has_root else float("nan")
@@ -310,6 +321,6 @@ class ModelPlant(SampledPlant):
         super().__init__(plant, sample_time, rtol=rtol, atol=atol, max_order=max_order)
         self._view = [plant.dae.index("x", n) for n in model.states]
 
-    def full_state(self, x: np.ndarray, command: float, wind: float) -> np.ndarray:
+    def full_state(self, x: np.ndarray, command: float, wind: float, time: float = 0.0) -> np.ndarray:
         """The control model's states (the plant's own, less the azimuth and the position loop's integrator)."""
         return np.asarray(x, dtype=float)[self._view].copy()
