@@ -14,7 +14,14 @@ mpc_closed_loop_summary.png, and time-series figures and load bar charts of the 
 each wind. ``--fast`` runs the reference wind, one seed, 2 s, against the
 control model as the plant (smoke test).
 
+The plant's physics (:class:`wecs_ocp.mpc.closed_loop.PlantOptions`): ``--dynamic-inflow oye``,
+``--dynamic-stall oye``, ``--gravity`` / ``--no-gravity`` (default: the turbine file's) and
+``--full-field``, a PyConTurb box per wind and seed (11 x 11 points over the rotor, IEC coherence,
+shear 0.2, TI 0.14, the seed's) that the plant's sections sample as they turn, the controllers
+and the plant's hub input taking its rotor-effective wind. The MPC keeps its control model.
+
     python studies/mpc_closed_loop.py [--fast] [--t-end S] [--seeds N] [--winds V ...] [--out DIR]
+        [--dynamic-inflow oye] [--dynamic-stall oye] [--gravity | --no-gravity] [--full-field]
     python studies/mpc_closed_loop.py --merge DIR [DIR ...] [--out DIR]
 
 ``--winds`` runs a subset (e.g. one wind per process on a multi-core machine, each with its own
@@ -39,15 +46,19 @@ import numpy as np
 
 from wecs_ocp import load_turbine
 from wecs_ocp.linear.surface import reference_wind
-from wecs_ocp.mpc.closed_loop import ClosedLoopSettings, metrics, run_closed_loop
+from wecs_ocp.mpc.closed_loop import ClosedLoopSettings, PlantOptions, metrics, run_closed_loop
 from wecs_ocp.mpc.model import control_model
 from wecs_ocp.mpc.nmpc import NmpcController, NmpcSettings
 from wecs_ocp.mpc.plots import plot_time_series
-from wecs_ocp.wind import rotor_effective, turbulence
+from wecs_ocp.parameters import Turbine
+from wecs_ocp.wind import WindSeries, rotor_effective, turbulence
+from wecs_ocp.wind_field import WindBox, box_from_pyconturb
 
 OUT = Path(__file__).parent / "out"
 #: the mean winds of the study about the reference wind (m/s): just above rated, the reference, well above
 WIND_OFFSETS = (-2.0, 0.0, 4.0)
+#: the turbulence intensity of every run (-)
+TI = 0.14
 KEYS = ["power_mean_w", "power_rms_error_w", "power_max_w", "pitch_travel_deg", "pitch_rate_std_deg_s",
         "motor_current_max_a", "tower_base_del_nm", "lss_del_nm", "blade_root_del_nm", "constraint_violation_max"]
 
@@ -123,6 +134,15 @@ def main(argv: list[str] | None = None) -> int:
                     default=["mpc", "mpc-rti", "mpc-preview", "pi"], help="which of the four to run (default all)")
     ap.add_argument("--merge", type=Path, nargs="+", metavar="DIR",
                     help="run nothing: merge the tables of separate runs (e.g. one wind per process) into --out")
+    ap.add_argument("--dynamic-inflow", choices=("none", "oye"), default="none",
+                    help="the plant's section BEM: none (quasi-steady, default) or oye (Øye's filters)")
+    ap.add_argument("--dynamic-stall", choices=("none", "oye"), default="none",
+                    help="the plant's lift: none (static polar, default) or oye (Øye's separation point)")
+    ap.add_argument("--gravity", action=argparse.BooleanOptionalAction, default=None,
+                    help="the weight of the blades, hub and nacelle on the plant (default: the turbine file's)")
+    ap.add_argument("--full-field", action="store_true",
+                    help="a PyConTurb box per wind and seed, sampled by the plant's sections (default: the "
+                         "rotor-effective wind of a hub-point series)")
     args = ap.parse_args(argv)
     if args.merge:
         rows = []
@@ -138,6 +158,9 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.seeds < 1 or not args.t_end > 0 or (args.winds is not None and min(args.winds) <= 0):
         ap.error("--seeds must be >= 1, --t-end and --winds positive")
+    options = PlantOptions(dynamic_inflow=args.dynamic_inflow, dynamic_stall=args.dynamic_stall, gravity=args.gravity)
+    if args.fast and (options != PlantOptions() or args.full_field):
+        ap.error("--fast runs against the control model, which has none of the plant options: drop --fast or them")
     turbine = load_turbine(args.turbine)
     reference = reference_wind(turbine)
     default_winds = [reference + dv for dv in WIND_OFFSETS]
@@ -158,18 +181,18 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for mean in winds:
         for seed in seeds:
-            point = turbulence(mean, t_end + 1.0, seed=seed, hub_height=turbine.turbine.hub_height, ti=0.14,
-                               dt=nmpc_settings.sample_time)
-            wind = rotor_effective(point, turbine.rotor_radius)   # the plants' uniform inflow
+            wind = _wind(turbine, mean, seed, t_end + 1.0, nmpc_settings.sample_time, args.full_field)
             results = {}
             for label, (controller, preview, solver) in runs.items():
                 nmpc = controllers[solver]
-                settings = ClosedLoopSettings(plant=plant, estimator="ekf", preview=preview, nmpc=nmpc.settings)
+                settings = ClosedLoopSettings(plant=plant, estimator="ekf", preview=preview, nmpc=nmpc.settings,
+                                              plant_options=options)
                 results[label] = run_closed_loop(turbine, wind, t_end, controller, settings, model=model, nmpc=nmpc)
             for c, r in results.items():
                 m = metrics(r)
                 rows.append({"mean_wind_m_s": mean, "seed": seed, "controller": c, "preview": runs[c][1],
-                             "solver": runs[c][2] if runs[c][0] == "mpc" else "", **m})
+                             "solver": runs[c][2] if runs[c][0] == "mpc" else "", "plant": plant,
+                             **options.describe(turbine, args.full_field), **m})
                 print(f"{mean:5.1f} m/s seed {seed} {c:11s}: power RMS error {m['power_rms_error_w'] / 1e3:7.1f} kW, "
                       f"pitch travel {m['pitch_travel_deg']:7.1f} deg, tower DEL {m['tower_base_del_nm'] / 1e6:6.3f} MN m",
                       flush=True)
@@ -178,6 +201,15 @@ def main(argv: list[str] | None = None) -> int:
             write_tables(rows, args.out)   # after every wind and seed: a stopped study keeps what it ran
     print(f"written: {args.out / 'mpc_closed_loop.csv'}, {args.out / 'mpc_closed_loop_summary.csv'} and figures")
     return 0
+
+
+def _wind(turbine: Turbine, mean: float, seed: int, duration: float, dt: float, full_field: bool) -> WindSeries | WindBox:
+    """The run's wind: a PyConTurb box (``full_field``), or the rotor-effective wind of a Kaimal hub-point
+    series (the plants' uniform inflow); TI :data:`TI`, ``duration`` and step ``dt`` (s)."""
+    H, R = turbine.turbine.hub_height, turbine.rotor_radius
+    if full_field:
+        return box_from_pyconturb(mean, TI, H, R, duration, dt, seed)
+    return rotor_effective(turbulence(mean, duration, seed=seed, hub_height=H, ti=TI, dt=dt), R)
 
 
 if __name__ == "__main__":

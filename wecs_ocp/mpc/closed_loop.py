@@ -170,15 +170,28 @@ class ClosedLoopResult:
     notch_frequency: float | None = None
 
 
-def _plant(turbine: Turbine, settings: ClosedLoopSettings, controller: str, model: ControlModel,
-           box: WindBox | None) -> SampledPlant | ModelPlant:
+def closed_loop_plant(turbine: Turbine, settings: ClosedLoopSettings, controller: str, model: ControlModel | None = None,
+                      box: WindBox | None = None) -> SampledPlant | ModelPlant:
+    """The plant of ``settings`` for ``controller`` ("mpc": the motor voltages as its command, "pi":
+    the servos' position loop): the control ``model`` itself, or the full turbine with the plant
+    options (gravity through the turbine's ``environment.gravity``) sampling ``box`` if given, and
+    the map of its states onto the control model's if ``model`` is given (full-state feedback).
+
+    Raises
+    ------
+    ParameterError
+        Plant 'model' without the control ``model``.
+    """
     pitch_input = "voltage" if controller == "mpc" else "angle"
     if settings.plant == "model":
+        if model is None:
+            raise ParameterError("closed_loop_plant: plant 'model' is the control model itself: pass "
+                                 "model=control_model(turbine)")
         return ModelPlant(model, settings.sample_time, pitch_input=pitch_input)
     o = settings.plant_options
     full = build_model(o.plant_turbine(turbine), settings.plant, pitch_input=pitch_input, dynamic_inflow=o.dynamic_inflow,
                        dynamic_stall=o.dynamic_stall, wind_box=box)
-    return SampledPlant(full, settings.sample_time, roles=model.state_roles)
+    return SampledPlant(full, settings.sample_time, roles=() if model is None else model.state_roles)
 
 
 def hub_wind(turbine: Turbine, wind: WindSeries | WindBox, t_end: float, settings: ClosedLoopSettings) -> WindSeries:
@@ -246,7 +259,7 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries | WindBox, t_end: float, 
     n = int(round(t_end / Ts))
     times = Ts * np.arange(n + 1)
     v = wind(times)
-    plant = _plant(turbine, s, controller, cm, box)
+    plant = closed_loop_plant(turbine, s, controller, cm, box)
     x_eq, _ = cm.steady_state(float(v[0]), power=cm.params["rated_power"]) if v[0] > cm.params["rated_wind"] else \
         cm.steady_state(float(v[0]), pitch=cm.params["pitch_min"])
     pitch0 = float(np.clip(x_eq[cm.index("pitch")], cm.params["pitch_min"], cm.params["pitch_max"]))
