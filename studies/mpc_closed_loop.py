@@ -139,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--dynamic-stall", choices=("none", "oye"), default="none",
                     help="the plant's lift: none (static polar, default) or oye (Øye's separation point)")
     ap.add_argument("--gravity", action=argparse.BooleanOptionalAction, default=None,
-                    help="the weight of the blades, hub and nacelle on the plant (default: the turbine file's)")
+                    help="gravity on the plant's blade sections (default: the turbine file's environment.gravity)")
     ap.add_argument("--full-field", action="store_true",
                     help="a PyConTurb box per wind and seed, sampled by the plant's sections (default: the "
                          "rotor-effective wind of a hub-point series)")

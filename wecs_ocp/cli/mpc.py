@@ -44,8 +44,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--dynamic-stall", choices=DYNAMIC_STALL, default="none",
                    help="the full plant's lift: none (static polar, the paper's; default) or oye (Øye's separation point)")
     p.add_argument("--gravity", action=argparse.BooleanOptionalAction, default=None,
-                   help="the weight of the blades, hub and nacelle on the full plant, g = the turbine file's "
-                        "environment.g (m/s^2) (default: the turbine file's environment.gravity)")
+                   help="gravity on the full plant's blade sections as they turn, g the turbine file's environment.g "
+                        "(m/s^2) (default: the turbine file's environment.gravity)")
     p.add_argument("--full-field", action="store_true",
                    help="turbulence: a full-field box from PyConTurb (11 x 11 points over the rotor, IEC coherence, shear "
                         "0.2, time step the sample time, --mean-wind, --ti, --seed) that the full plant's blade sections "

@@ -7,8 +7,8 @@ t_k and t_k+1 (:class:`~.plant.SampledPlant`). Both controllers start from the s
 state at the first wind sample and the pitch that gives rated power there (the control model's).
 
 The full plant's physics beyond the section BEM in the hub wind (:class:`PlantOptions`): Øye's
-dynamic inflow and dynamic stall on every section, the blades' and tower's weight (the turbine
-file's ``environment.gravity``, or overridden), and a full-field wind: given a
+dynamic inflow and dynamic stall on every section, gravity on the blade sections as they turn
+(the turbine file's ``environment.gravity``, or overridden), and a full-field wind: given a
 :class:`~wecs_ocp.wind_field.WindBox` as the wind, the plant's sections sample the box as they
 turn (``build_model(..., wind_box=)``, the plant's ``time`` input the closed loop's clock) while
 the controllers see what they see with a point wind: the measurements and, for the perfect
@@ -64,8 +64,8 @@ class PlantOptions:
     dynamic_stall : {"none", "oye"}
         The static polar, or Øye's separation-point model (:mod:`~wecs_ocp.model.aero.dynamic_stall`).
     gravity : bool, optional
-        The weight of the blades, hub and nacelle on the plant (the blade sections' gravity loads as
-        they turn); None: the turbine file's ``environment.gravity``.
+        Gravity (the turbine file's ``environment.g``) on the plant's blade sections as they turn,
+        the plant turbine's ``environment.gravity``; None: the turbine file's.
     """
 
     dynamic_inflow: str = "none"
