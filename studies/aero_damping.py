@@ -144,7 +144,8 @@ def shape_mac(u: np.ndarray, v: np.ndarray) -> float:
 
 def counterparts(air: ModalAnalysis, vacuum: ModalAnalysis) -> dict[str, tuple[int, float]]:
     """For each mode of ``vacuum`` (by name), the mode of ``air`` it continues and their MAC: within
-    each family an optimal assignment on the MAC of the shapes over the common states, pairs with
+    each family an optimal assignment on the MAC of the unit-free shape vectors
+    (:attr:`~wecs_ocp.linear.modal.ModalAnalysis.mac_vectors`) over the common states, pairs with
     MAC >= :data:`MIN_MAC` only. A structural mode that the aerodynamics make overdamped has no
     oscillatory counterpart and is left out (its name would otherwise pass to the next mode)."""
     ia, ib = _common(air, vacuum)
@@ -154,7 +155,7 @@ def counterparts(air: ModalAnalysis, vacuum: ModalAnalysis) -> dict[str, tuple[i
         av = [i for i, m in enumerate(air.modes) if m.family == family]
         if not av:
             continue
-        M = np.array([[shape_mac(air.shapes[ia, i], vacuum.shapes[ib, j]) for i in av] for j in vs])
+        M = np.array([[shape_mac(air.mac_vectors[ia, i], vacuum.mac_vectors[ib, j]) for i in av] for j in vs])
         for r, c in zip(*linear_sum_assignment(-np.nan_to_num(M)), strict=True):
             if M[r, c] >= MIN_MAC:
                 out[vacuum.modes[vs[r]].name] = (av[c], float(M[r, c]))
@@ -189,8 +190,9 @@ def aero_damping(turbine: Turbine, winds: Sequence[float], name: str | None = No
     """The table of :func:`compare` at each wind (m/s) for one turbine; ``progress(text)`` after each point."""
     model = model_of(turbine)
     rows: list[ModeDamping] = []
-    for w in winds:
-        op = operating_point(model, float(w))
+    op = None
+    for w in winds:   # each point from the last: a point above rated continues the rated-power trim
+        op = operating_point(model, float(w), guess=op)
         rows += compare(name or turbine.name, op, named_modes(op), structural_modes(model, op))
         if progress:
             progress(f"{name or turbine.name}: {w:g} m/s done")
@@ -246,6 +248,31 @@ def figure(rows: Sequence[ModeDamping]):   # -> matplotlib Figure
     return fig
 
 
+def markdown(rows: Sequence[ModeDamping]) -> str:
+    """The tables of ``docs/aero-damping.md``: per turbine its operating points, then per mode and wind
+    f (Hz), zeta, delta, zeta_s and zeta_aero (all but f in %); "overdamped in air" where a structural
+    mode has no counterpart."""
+    out = []
+    for t in dict.fromkeys(r.turbine for r in rows):
+        mine = [r for r in rows if r.turbine == t]
+        winds = list(dict.fromkeys(r.wind_m_s for r in mine))
+        ops = {r.wind_m_s: r for r in mine}
+        out += [f"#### {t}", "", "Operating points: " + "; ".join(
+            f"{w:g} m/s: {ops[w].rotor_speed_rpm:.2f} rpm, pitch {ops[w].pitch_deg:.2f} deg" for w in winds) + ".", "",
+            "| mode | " + " | ".join(f"{w:g} m/s: f (Hz), zeta, delta, zeta_s, zeta_aero" for w in winds) + " |",
+            "|---|" + "---|" * len(winds)]
+        for mode in MODES:
+            cells = []
+            for w in winds:
+                r = next((r for r in mine if r.wind_m_s == w and r.mode == mode), None)
+                cells.append("overdamped in air" if r is None else
+                             f"{r.frequency_hz:.3f}, {100 * r.damping_ratio:.2f}, {100 * r.log_decrement:.1f}, "
+                             f"{100 * r.damping_ratio_structural:.2f}, **{100 * r.damping_ratio_aero:.2f}**")
+            out.append(f"| {mode} | " + " | ".join(cells) + " |")
+        out.append("")
+    return "\n".join(out)
+
+
 def _out_path(out: Path | None) -> Path | None:
     if out is None:
         return None
@@ -263,6 +290,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", action="store_true", help="the table as JSON on stdout")
     ap.add_argument("--plot", type=Path, default=None, help="bar chart of the aerodynamic damping ratios")
     ap.add_argument("--fast", action="store_true", help="khaouch2016_consistent at 13 m/s (smoke test)")
+    ap.add_argument("--markdown", action="store_true", help="the tables of docs/aero-damping.md on stdout")
     args = ap.parse_args(argv)
     if args.fast:
         args.turbine, args.wind = ["khaouch2016_consistent"], [13.0]
@@ -284,6 +312,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"figure written to {args.plot}", file=sys.stderr)
     if args.json:
         print(json.dumps(to_json(rows), indent=1))
+    elif args.markdown:
+        print(markdown(rows))
     else:
         for r in rows:
             print(f"{r.turbine:<24} {r.wind_m_s:5.1f} m/s {r.mode:<24} {r.frequency_hz:7.3f} Hz"

@@ -47,14 +47,16 @@ def test_one_turbine_one_wind_gives_the_json_keys(study, tmp_path, capsys):
 
 
 def _variant(air_density: float = 1.0, tower_stiffness: float = 1.0, torsion_stiffness: float = 1.0):
-    """khaouch2016_consistent with its air density, tower bending stiffness and blade torsional stiffness scaled."""
+    """khaouch2016_consistent with its air density, tower bending stiffness and blade torsional stiffness scaled,
+    and its bending in the rotor plane's frame (``principal_axes = "rotor-plane"``): the estimates below are
+    those of the flapwise beam alone, which turned principal axes couple with the edgewise one."""
     t = load_turbine("khaouch2016_consistent")
     tw, b = t.tower, t.blade
     return dataclasses.replace(
         t, environment=dataclasses.replace(t.environment, air_density=t.environment.air_density * air_density),
         tower=dataclasses.replace(tw, I=tw.I * tower_stiffness, EI_fa=tw.EI_fa * tower_stiffness,
                                   EI_ss=tw.EI_ss * tower_stiffness),
-        blade=dataclasses.replace(b, J=b.J * torsion_stiffness, GJ=b.GJ * torsion_stiffness))
+        blade=dataclasses.replace(b, J=b.J * torsion_stiffness, GJ=b.GJ * torsion_stiffness, principal_axes="rotor-plane"))
 
 
 def _flap_rows(study, turbine):
