@@ -191,8 +191,13 @@ def aero_damping(turbine: Turbine, winds: Sequence[float], name: str | None = No
     model = model_of(turbine)
     rows: list[ModeDamping] = []
     op = None
-    for w in winds:   # each point from the last: a point above rated continues the rated-power trim
-        op = operating_point(model, float(w), guess=op)
+    for w in winds:
+        try:
+            op = operating_point(model, float(w))
+        except TrimError:   # from the last point: above rated, the rated-power trim continued from it
+            if op is None:
+                raise
+            op = operating_point(model, float(w), guess=op)
         rows += compare(name or turbine.name, op, named_modes(op), structural_modes(model, op))
         if progress:
             progress(f"{name or turbine.name}: {w:g} m/s done")
