@@ -58,12 +58,13 @@ def test_closed_loop_records_the_fallback(turbine, cmodel, nmpc, monkeypatch):
     def failing(x, preview):
         calls["n"] += 1
         if calls["n"] == 5:
-            raise MpcSolveError("forced", "Infeasible_Problem_Detected", ["pitch k=1"], nmpc._fallback())
+            raise MpcSolveError("forced", "Infeasible_Problem_Detected", ["pitch k=1"], nmpc._fallback(), 7.5)
         return original(x, preview)
     monkeypatch.setattr(nmpc, "step", failing)
     s = ClosedLoopSettings(plant="model", nmpc=SETTINGS)
     r = run_closed_loop(turbine, step(16.0, 16.5, 0.1, 2.0), 0.5, "mpc", s, model=cmodel, nmpc=nmpc)
     assert len(r.fallbacks) == 1 and r.fallbacks[0][1] == "Infeasible_Problem_Detected"
+    assert len(r.solve_times) == calls["n"] and r.solve_times[4] == 7.5   # the failed solve's time is kept
     assert metrics(r)["fallbacks"] == 1
 
 

@@ -157,7 +157,8 @@ class ClosedLoopSettings:
 @dataclass(frozen=True)
 class ClosedLoopResult:
     """One closed-loop run: ``data[name]`` arrays over the samples (:data:`COLUMNS`, SI), the
-    controller, the MPC steps' statistics and the fallback events (time, status, violations)."""
+    controller, the MPC steps' statistics and the fallback events (time, status, violations).
+    ``solve_times`` has every solve, failed ones included; ``iterations`` the converged solves'."""
 
     controller: str
     data: dict[str, np.ndarray]
@@ -303,6 +304,7 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries | WindBox, t_end: float, 
                     if sigint_received():   # IPOPT stops with "NonIpopt_Exception_Thrown" on Ctrl-C
                         raise Interrupted("interrupted during the NMPC solve") from None
                     fallbacks.append((float(times[k]), exc.status, tuple(exc.violations[:3])))
+                    solve_times.append(exc.solve_time)   # a failed solve took its time too, often the longest
                     if exc.fallback is not None:
                         step = exc.fallback
                     else:
