@@ -11,7 +11,7 @@ same estimate, the MPC with the EKF and a perfect preview of the rotor-effective
 studies/out/mpc_closed_loop.csv (one row per run and controller), mpc_closed_loop_summary.csv
 (means over the seeds, with the MPCs' change against the PI) and its bar chart
 mpc_closed_loop_summary.png, and time-series figures and load bar charts of the first seed at
-each wind. ``--fast`` runs the reference wind, one seed, 2 s, against the
+each wind (the runs of the first seed keep their time series). ``--fast`` runs the reference wind, one seed, 2 s, against the
 control model as the plant (smoke test).
 
 The plant's physics (:class:`wecs_ocp.mpc.closed_loop.PlantOptions`): ``--dynamic-inflow oye``,
@@ -21,38 +21,41 @@ shear 0.2, TI 0.14, the seed's) that the plant's sections sample as they turn, t
 and the plant's hub input taking its rotor-effective wind. The MPC keeps its control model.
 
     python studies/mpc_closed_loop.py [--fast] [--t-end S] [--seeds N] [--winds V ...] [--out DIR]
-        [--dynamic-inflow oye] [--dynamic-stall oye] [--gravity | --no-gravity] [--full-field]
-    python studies/mpc_closed_loop.py --merge DIR [DIR ...] [--out DIR]
+        [--controllers C ...] [--workers N] [--dynamic-inflow oye] [--dynamic-stall oye]
+        [--gravity | --no-gravity] [--full-field]
 
-``--winds`` runs a subset (e.g. one wind per process on a multi-core machine, each with its own
-``--out``); ``--merge`` then joins their tables. The tables are rewritten after every wind and
-seed, so a stopped study keeps what it ran.
+The runs go through the project's batch runner (:mod:`wecs_ocp.batch`, kind ``closed_loop``):
+the study writes its sweep file ``OUT/mpc_closed_loop.sweep.toml`` and runs it; each finished run
+is stored at once, atomically, in ``OUT/mpc_closed_loop.results``, and the same command started
+again (after a stop, or with more winds, seeds or controllers) runs only what is missing, then
+writes the tables and figures from every stored run. ``--workers N`` runs N dask worker
+processes (the ``batch`` extra); ``wecs-ocp sweep OUT/mpc_closed_loop.sweep.toml`` runs the same
+file. The exit code is 1 when a run failed (its message is in the results' manifest).
 
 Cost here (the plant at BDF order 2): about 13 CPU-minutes per wind and seed for
 ``--controllers mpc pi`` (each 50 ms sample of the dq plant about 110 ms of integration per
-controller, the IPOPT solve about 90 ms), 8 more for ``mpc-preview``; five processes on two
-cores took about 30 min per wind and seed for mpc and pi. The table of docs/mpc.md:
-``--controllers mpc pi`` per wind (``--winds W --out DIR``), ``--controllers mpc-preview`` per
-wind and seed list, then ``--merge``.
+controller, the IPOPT solve about 90 ms), 8 more for ``mpc-preview``.
 """
 from __future__ import annotations
 
 import argparse
 import csv
-from dataclasses import replace
+import json
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
 from wecs_ocp import load_turbine
+from wecs_ocp.batch import Case, Sweep, finished, load_sweep, run_sweep
+from wecs_ocp.batch.closed_loop_kind import CONTROLLERS
+from wecs_ocp.batch.store import read_json
+from wecs_ocp.files import atomic_path
 from wecs_ocp.linear.surface import reference_wind
-from wecs_ocp.mpc.closed_loop import ClosedLoopSettings, PlantOptions, metrics, run_closed_loop
+from wecs_ocp.mpc.closed_loop import ClosedLoopResult, ClosedLoopSettings
 from wecs_ocp.mpc.model import control_model
-from wecs_ocp.mpc.nmpc import NmpcController, NmpcSettings
 from wecs_ocp.mpc.plots import plot_time_series
-from wecs_ocp.parameters import Turbine
-from wecs_ocp.wind import WindSeries, rotor_effective, turbulence
-from wecs_ocp.wind_field import WindBox, box_from_pyconturb
+from wecs_ocp.parameters import Turbine, shipped_turbines
 
 OUT = Path(__file__).parent / "out"
 #: the mean winds of the study about the reference wind (m/s): just above rated, the reference, well above
@@ -67,13 +70,6 @@ def _mean(values: list[float]) -> float:
     """Mean over the finite values (NaN if none: the blade-root DEL of the control-model plant)."""
     v = np.asarray(values, dtype=float)
     return float(np.mean(v[np.isfinite(v)])) if np.any(np.isfinite(v)) else float("nan")
-
-
-def _number(text: str) -> float | str:
-    try:
-        return float(text)
-    except ValueError:
-        return text
 
 
 def write_tables(rows: list[dict], out: Path) -> None:
@@ -130,10 +126,10 @@ def main(argv: list[str] | None = None) -> int:
                     help="mean winds, m/s (default: the turbine's reference wind -2, +0, +4 m/s; 14 16 20 for the paper's)")
     ap.add_argument("--turbine", default=None, help="a shipped turbine or a turbine file (default: the paper's)")
     ap.add_argument("--out", type=Path, default=OUT)
-    ap.add_argument("--controllers", nargs="+", choices=("mpc", "mpc-rti", "mpc-preview", "pi"),
-                    default=["mpc", "mpc-rti", "mpc-preview", "pi"], help="which of the four to run (default all)")
-    ap.add_argument("--merge", type=Path, nargs="+", metavar="DIR",
-                    help="run nothing: merge the tables of separate runs (e.g. one wind per process) into --out")
+    ap.add_argument("--controllers", nargs="+", choices=tuple(CONTROLLERS), default=list(CONTROLLERS),
+                    help="which of the four to run (default all)")
+    ap.add_argument("--workers", type=int, default=0,
+                    help="dask worker processes (default 0: the runs one after another in this process, without dask)")
     ap.add_argument("--dynamic-inflow", choices=("none", "oye"), default="none",
                     help="the plant's section BEM: none (quasi-steady, default) or oye (Øye's filters)")
     ap.add_argument("--dynamic-stall", choices=("none", "oye"), default="none",
@@ -144,72 +140,121 @@ def main(argv: list[str] | None = None) -> int:
                     help="a PyConTurb box per wind and seed, sampled by the plant's sections (default: the "
                          "rotor-effective wind of a hub-point series)")
     args = ap.parse_args(argv)
-    if args.merge:
-        rows = []
-        for folder in args.merge:
-            table = folder / "mpc_closed_loop.csv"
-            if not table.is_file():
-                ap.error(f"--merge: {table} does not exist (expected the folder of an earlier run)")
-            with open(table, newline="") as fh:
-                rows += [{k: _number(v) for k, v in r.items()} for r in csv.DictReader(fh)]
-        write_tables(rows, args.out)
-        print(f"written: {args.out / 'mpc_closed_loop.csv'}, {args.out / 'mpc_closed_loop_summary.csv'}, "
-              f"{args.out / 'mpc_closed_loop_summary.png'} ({len(rows)} runs)")
-        return 0
-    if args.seeds < 1 or not args.t_end > 0 or (args.winds is not None and min(args.winds) <= 0):
-        ap.error("--seeds must be >= 1, --t-end and --winds positive")
-    options = PlantOptions(dynamic_inflow=args.dynamic_inflow, dynamic_stall=args.dynamic_stall, gravity=args.gravity)
-    if args.fast and (options != PlantOptions() or args.full_field):
+    if args.seeds < 1 or not args.t_end > 0 or (args.winds is not None and min(args.winds) <= 0) or args.workers < 0:
+        ap.error("--seeds must be >= 1, --t-end and --winds positive, --workers >= 0")
+    plant_options = (args.dynamic_inflow, args.dynamic_stall) != ("none", "none") or args.gravity is not None
+    if args.fast and (plant_options or args.full_field):
         ap.error("--fast runs against the control model, which has none of the plant options: drop --fast or them")
-    turbine = load_turbine(args.turbine)
+    turbine_file = _turbine_file(args.turbine)
+    turbine = load_turbine(turbine_file)
     reference = reference_wind(turbine)
-    default_winds = [reference + dv for dv in WIND_OFFSETS]
-    winds, seeds = ([reference], [1]) if args.fast else (list(args.winds or default_winds),
+    winds, seeds = ([reference], [1]) if args.fast else (list(args.winds or [reference + dv for dv in WIND_OFFSETS]),
                                                          args.seed_list or list(range(1, args.seeds + 1)))
-    t_end = 2.0 if args.fast else args.t_end
-    plant = "model" if args.fast else "dq"
-    nmpc_settings = NmpcSettings(horizon_steps=20 if args.fast else 40, collocation_degree=2)
-    # the MPC (IPOPT) with each preview (the EKF's estimate held, or the true rotor-effective wind
-    # ahead), the real-time iteration with persistence, and the PI
-    runs = {"mpc": ("mpc", "persistence", "ipopt"), "mpc-rti": ("mpc", "persistence", "rti"),
-            "mpc-preview": ("mpc", "perfect", "ipopt"), "pi": ("pi", "persistence", "ipopt")}
-    runs = {c: runs[c] for c in args.controllers}
-    model = control_model(turbine)
-    controllers = {solver: NmpcController(model, replace(nmpc_settings, solver=solver))
-                   for solver in {r[2] for r in runs.values() if r[0] == "mpc"}}
+    settings = {"t_end": 2.0 if args.fast else args.t_end, "ti": TI, "plant": "model" if args.fast else "dq",
+                "dynamic_inflow": args.dynamic_inflow, "dynamic_stall": args.dynamic_stall,
+                "gravity": {None: "file", True: "on", False: "off"}[args.gravity], "full_field": args.full_field,
+                "horizon_steps": 20 if args.fast else 40, "collocation_degree": 2}
     args.out.mkdir(parents=True, exist_ok=True)
-    rows = []
+    sweep_file = write_sweep(args.out, turbine_file, settings, winds, seeds, args.controllers)
+    sweep = load_sweep(sweep_file)
+    summary = run_sweep(sweep, workers=args.workers, progress=_reporter(sweep))
+    rows = _rows(sweep)
+    write_tables(rows, args.out)
     for mean in winds:
-        for seed in seeds:
-            wind = _wind(turbine, mean, seed, t_end + 1.0, nmpc_settings.sample_time, args.full_field)
-            results = {}
-            for label, (controller, preview, solver) in runs.items():
-                nmpc = controllers[solver]
-                settings = ClosedLoopSettings(plant=plant, estimator="ekf", preview=preview, nmpc=nmpc.settings,
-                                              plant_options=options)
-                results[label] = run_closed_loop(turbine, wind, t_end, controller, settings, model=model, nmpc=nmpc)
-            for c, r in results.items():
-                m = metrics(r)
-                rows.append({"mean_wind_m_s": mean, "seed": seed, "controller": c, "preview": runs[c][1],
-                             "solver": runs[c][2] if runs[c][0] == "mpc" else "", "plant": plant,
-                             **options.describe(turbine, args.full_field), **m})
-                print(f"{mean:5.1f} m/s seed {seed} {c:11s}: power RMS error {m['power_rms_error_w'] / 1e3:7.1f} kW, "
-                      f"pitch travel {m['pitch_travel_deg']:7.1f} deg, tower DEL {m['tower_base_del_nm'] / 1e6:6.3f} MN m",
-                      flush=True)
-            if seed == seeds[0]:
-                plot_time_series(results, args.out, stem=f"mpc_closed_loop_{mean:g}ms")
-            write_tables(rows, args.out)   # after every wind and seed: a stopped study keeps what it ran
-    print(f"written: {args.out / 'mpc_closed_loop.csv'}, {args.out / 'mpc_closed_loop_summary.csv'} and figures")
-    return 0
+        first = {r["controller"]: r for r in _finished(sweep) if r["mean_wind"] == mean and r["seed"] == seeds[0]}
+        if first:
+            plot_time_series({c: _as_result(r, turbine) for c, r in first.items()}, args.out, stem=f"mpc_closed_loop_{mean:g}ms")
+    print(f"written: {args.out / 'mpc_closed_loop.csv'}, {args.out / 'mpc_closed_loop_summary.csv'} and figures "
+          f"({summary.cases_done} runs now, {summary.cases_skipped} from before, {summary.cases_failed} failed; "
+          f"the runs in {sweep.results_dir})")
+    return 1 if summary.cases_failed else 0
 
 
-def _wind(turbine: Turbine, mean: float, seed: int, duration: float, dt: float, full_field: bool) -> WindSeries | WindBox:
-    """The run's wind: a PyConTurb box (``full_field``), or the rotor-effective wind of a Kaimal hub-point
-    series (the plants' uniform inflow); TI :data:`TI`, ``duration`` and step ``dt`` (s)."""
-    H, R = turbine.turbine.hub_height, turbine.rotor_radius
-    if full_field:
-        return box_from_pyconturb(mean, TI, H, R, duration, dt, seed)
-    return rotor_effective(turbulence(mean, duration, seed=seed, hub_height=H, ti=TI, dt=dt), R)
+def _turbine_file(name: str | None) -> str | None:
+    """A turbine file's path for the sweep file: a shipped name's installed file, or the path given."""
+    if name in shipped_turbines():
+        return str(resources.files("wecs_ocp.data").joinpath(shipped_turbines()[name]))
+    return None if name is None else str(Path(name).resolve())
+
+
+def write_sweep(out: Path, turbine_file: str | None, settings: dict, winds: list[float], seeds: list[int],
+                controllers: list[str]) -> Path:
+    """The study as a sweep file (``out/mpc_closed_loop.sweep.toml``, results in
+    ``out/mpc_closed_loop.results``): the first seed with its time series (the figures), the other
+    seeds without. ``wecs-ocp sweep`` runs the same file."""
+    def value(v: object) -> str:
+        return json.dumps(v) if not isinstance(v, bool) else str(v).lower()
+
+    lines = ["schema = 1", 'name = "mpc closed loop"', 'results_dir = "mpc_closed_loop.results"']
+    if turbine_file is not None:
+        lines.append(f"turbine = {json.dumps(turbine_file)}")
+    for group, series in ((seeds[:1], True), (seeds[1:], False)):
+        if not group:
+            continue
+        lines += ["", "[[study]]", 'kind = "closed_loop"', f"seeds = {group}", "[study.settings]"]
+        lines += [f"{k} = {value(v)}" for k, v in {**settings, "series": series}.items()]
+        lines += ["[study.grid]", f"mean_wind = {[float(w) for w in winds]}", f"controller = {json.dumps(controllers)}"]
+    path = out / "mpc_closed_loop.sweep.toml"
+    with atomic_path(path) as tmp:
+        tmp.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def _reporter(sweep: Sweep):  # noqa: ANN202
+    """The runner's progress: one line per finished run, with its headline metrics."""
+    def report(done: int, total: int, case: Case | None, state: str) -> None:
+        if case is None:
+            print(f"{total} runs to do", flush=True)
+            return
+        where = f"[{done}/{total}] {case.settings['mean_wind']:5.1f} m/s seed {case.seed} {case.settings['controller']:11s}"
+        stored = read_json(sweep.results_dir / case.result_name)
+        if state != "done" or stored is None:
+            print(f"{where}: {state}", flush=True)
+            return
+        m = stored["result"]
+        print(f"{where}: power RMS error {m['power_rms_error_w'] / 1e3:7.1f} kW, pitch travel "
+              f"{m['pitch_travel_deg']:7.1f} deg, tower DEL {m['tower_base_del_nm'] / 1e6:6.3f} MN m", flush=True)
+    return report
+
+
+def _finished(sweep: Sweep) -> list[dict]:
+    """The finished runs of the sweep: settings, seed and result of each."""
+    out = []
+    for case in sweep.cases:
+        if finished(sweep.results_dir, case):
+            result = read_json(sweep.results_dir / case.result_name)["result"]
+            result = {k: float("nan") if v is None else v for k, v in result.items()}   # JSON keeps NaN as null
+            out.append({**case.settings, "seed": case.seed, **result})
+    return out
+
+
+def _rows(sweep: Sweep) -> list[dict]:
+    """One table row per finished run (the time series left out)."""
+    keep = ("mean_wind", "seed", "controller", "preview", "solver", "plant", "dynamic_inflow", "dynamic_stall",
+            "gravity", "full_field")
+    rows = []
+    for r in _finished(sweep):
+        metrics = {k: v for k, v in r.items() if k not in keep and k not in ("series", "t_end", "ti", "horizon_steps",
+                                                                           "collocation_degree")}
+        rows.append({"mean_wind_m_s": r["mean_wind"], **{k: r[k] for k in keep[1:]}, **metrics})
+    return rows
+
+
+def _as_result(run: dict, turbine: Turbine) -> ClosedLoopResult:
+    """A stored run with its time series as a ClosedLoopResult, for the figures."""
+    p = _limits(turbine)
+    data = {k: np.asarray(v, dtype=float) for k, v in run["series"].items()}
+    settings = ClosedLoopSettings(plant="model" if run["plant"] == "model" else "dq",
+                                  preview=CONTROLLERS[run["controller"]][1])
+    return ClosedLoopResult(controller=CONTROLLERS[run["controller"]][0], data=data, settings=settings,
+                            solve_times=np.array([]), iterations=np.array([]), fallbacks=[],
+                            limits={k: p[k] for k in ("voltage_limit", "current_limit", "pitch_min", "pitch_max",
+                                                      "pitch_rate_limit")},
+                            rated_power=p["rated_power"])
+
+
+def _limits(turbine: Turbine) -> dict:
+    return control_model(turbine).params
 
 
 if __name__ == "__main__":

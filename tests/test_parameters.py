@@ -321,8 +321,8 @@ def test_info_lists_the_geometry_read_but_not_yet_modelled(turbine):
     assert s["kinds"] == {"drivetrain": "ratio", "generator": "variable-speed", "pitch": "second-order"}
     assert s["grid_voltage_v"] is None and s["pole_pairs"] is None and s["gear_ratio"] == 90.0
     sizes = preset_sizes(load_turbine(UNIFORM))
-    assert sizes["dq"]["n_inputs"] == 5 and all(sizes[p]["n_states"] is None and "use preset 'dq'" in sizes[p]["unavailable"]
-                                                for p in ("paper", "reduced"))
+    assert sizes["dq"]["n_inputs"] == 5 and sizes["reduced"]["n_inputs"] == 3
+    assert sizes["paper"]["n_states"] is None and "use preset 'dq'" in sizes["paper"]["unavailable"]
     one = turbine_summary(turbine)
     assert one["not_yet_modelled"]["precone_rad"] == 0.0 and one["not_yet_modelled"]["nacelle_yaw_inertia_kgm2"] is None
     assert np.array_equal(one["tower"]["section_EI_nm2"], turbine.tower.E * turbine.tower.I)

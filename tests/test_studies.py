@@ -103,7 +103,17 @@ def _closed_loop_rows_hold_rated_power(rows: list[dict[str, str]], rated: float)
 
 
 def check_mpc_closed_loop(out: Path) -> None:
-    """The summary is the mean over the seeds of every run and its change against the PI, recomputed here."""
+    """The summary is the mean over the seeds of every run and its change against the PI, recomputed here;
+    the runs are the batch runner's, and the study started again runs none of them again."""
+    stored = sorted((out / "mpc_closed_loop.results" / "cases" / "closed_loop").glob("*.json"))
+    assert len(stored) == 4
+    stamps = [p.stat().st_mtime_ns for p in stored]
+    path = next(p for p in STUDIES if p.stem == "mpc_closed_loop")
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    assert module.main(["--fast", "--out", str(out)]) == 0
+    assert [p.stat().st_mtime_ns for p in stored] == stamps
     runs = _rows(out / "mpc_closed_loop.csv")
     _closed_loop_rows_hold_rated_power(runs, load_turbine().turbine.rated_power)
     summary = _rows(out / "mpc_closed_loop_summary.csv")

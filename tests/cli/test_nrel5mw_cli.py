@@ -12,8 +12,10 @@ def test_info_lists_the_dq_preset_and_refuses_the_others(run):
     presets = json.loads(out)["presets"]
     assert presets["dq"]["n_states"] > 400 and presets["dq"]["n_inputs"] == 5
     assert "no electrical frame" in presets["dq"]["description"]
-    for name in ("paper", "reduced"):
-        assert presets[name]["n_states"] is None and "use preset 'dq'" in presets[name]["unavailable"]
+    assert presets["paper"]["n_states"] is None and "use preset 'dq'" in presets["paper"]["unavailable"]
+    # the modal rotor's 6, the tower's 2, the collective actuator's 2, the drivetrain's 2, the converter lag's 1
+    assert presets["reduced"]["n_states"] == 13 and presets["reduced"]["n_inputs"] == 3
+    assert "torque-commanded" in presets["reduced"]["description"]
 
 
 def test_trim_json_at_18_m_s(run):

@@ -140,10 +140,9 @@ def test_nrel5mw_dq_has_the_variable_speed_components(nrel5mw):
         "hub.omega", "drivetrain.theta_lss", "drivetrain.omega_generator"}
 
 
-@pytest.mark.parametrize("preset, match", [("paper", "no abc frame"), ("reduced", "not the reduced preset's")])
-def test_nrel5mw_refuses_presets_it_cannot_build(nrel5mw, preset, match):
-    with pytest.raises(ParameterError, match=match):
-        build_model(nrel5mw, preset)
+def test_nrel5mw_refuses_the_abc_preset(nrel5mw):
+    with pytest.raises(ParameterError, match="no abc frame"):
+        build_model(nrel5mw, "paper")
 
 
 def test_nrel5mw_refuses_pitch_voltages(nrel5mw):

@@ -11,6 +11,7 @@ A case is a pure function of the turbine file's text, its settings and its seed
 """
 from __future__ import annotations
 
+from . import closed_loop_kind  # noqa: F401  (registers the kind "closed_loop")
 from .kinds import KINDS, KindSpec, Setting, get_kind, register_kind
 from .runner import SweepSummary, finished, run_case, run_sweep
 from .spec import Case, Sweep, load_sweep, scaled_turbine

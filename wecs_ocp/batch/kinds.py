@@ -9,7 +9,8 @@ identified by the hash of its inputs, and running it twice gives the same result
 Built in: ``trim`` (a steady operating point: the scheduled pitch of
 :func:`~wecs_ocp.linear.trim.operating_point` unless ``pitch_deg`` is set) and ``simulate`` (a
 short run from that trim at the mean wind, constant wind or seeded IEC turbulence, under the
-baseline PI or with the pitch held, as :func:`wecs_ocp.scenarios.run`). Other modules add their own kinds with
+baseline PI or with the pitch held, as :func:`wecs_ocp.scenarios.run`); ``closed_loop`` (one run of the
+NMPC study, :mod:`wecs_ocp.batch.closed_loop_kind`). Other modules add their own kinds with
 :func:`register_kind` (the function must live in an importable module so that dask workers find
 it by name).
 """

@@ -32,7 +32,7 @@ from ..errors import AeroError, ParameterError, TrimError
 from ..model.aero.bem import BemOptions, section_bem, section_loads, section_residual
 from ..model.aero.polar import Polars, section_polars
 from ..model.aero.surface import COEFFICIENTS, AeroSurface
-from ..model.drivetrain.generator import synchronous_speed
+from ..model.drivetrain.generator import nominal_rotor_speed
 from ..model.drivetrain.testbench import drivetrain_on_grid
 from ..model.structure.beam import rod_classical_matrices
 from ..model.structure.blade import blade_structure
@@ -48,6 +48,13 @@ LOAD_SHAPE_WIND_RATIO = 1.3
 #: tip-speed ratios of the default surface grid (-): 9 to 27 m/s on the paper's rotor at its 50 rpm;
 #: below 4.5 the elastic blade has a fold (two torsion solutions) that no smooth surface follows
 DEFAULT_TSR = (4.5, 13.5, 0.5)
+#: the fit leaves out the grid's deep windmill-brake corner (high pitch at high tip-speed ratio,
+#: where no operating point lies): the NREL 5 MW's Cp reaches -16 there, and fitting it doubled
+#: the polynomial's error where the rotor makes power (0.020 against 0.010); the paper's surface
+#: never falls below it
+CP_FIT_FLOOR = -1.0
+#: the highest wind of a rigid blade's default surface, as a multiple of the cut-out wind (gusts)
+GUST_FACTOR = 1.2
 #: the default grid's pitch span above the finest pitch and its step (deg): rated power up to about
 #: 30 m/s on the paper's turbine, the gusts included; a grid that stopped 30 deg above the finest
 #: pitch let the polynomial's extrapolation over-predict the power at 34 deg by 30 % against the BEM
@@ -62,25 +69,25 @@ class QuasiStaticRotor:
     :meth:`solve` gives the section twists and loads at (wind, omega, pitch): Newton on the
     inflow angles (Ning's residual, :func:`~wecs_ocp.model.aero.bem.section_residual`) and the
     twists (K_t phi - m_pitch) together, from the bracketed BEM solution at the guessed twist.
-    ``elastic=False``: no twist.
+    ``elastic=False``, or a blade rigid in torsion (ElastoDyn's): no twist.
     """
 
     def __init__(self, turbine: Turbine, *, elastic: bool = True, polar: Polars | None = None,
                  options: BemOptions | None = None) -> None:
         blade = turbine.blade
         n, self.n_blades, rho = blade.n_sections, turbine.turbine.n_blades, turbine.environment.air_density
-        self.n, self.elastic = n, elastic
+        self.n, self.elastic = n, elastic and not blade.rigid_torsion   # a blade rigid in torsion does not twist
         polar, options = polar if polar is not None else section_polars(blade), options or BemOptions()
         self._bem = section_bem(blade, self.n_blades, polar, options)
         self._rho = rho
-        _, K, _ = rod_classical_matrices(blade_structure(blade).torsion)
         self.radius = np.asarray(blade.section_radius, dtype=float)
         z, par = ca.MX.sym("z", 2 * n), ca.MX.sym("par", 3)
-        inflow, tw = z[:n], (z[n:] if elastic else ca.MX.zeros(n))
+        K = rod_classical_matrices(blade_structure(blade).torsion)[1] if self.elastic else np.zeros((n, n))
+        inflow, tw = z[:n], (z[n:] if self.elastic else ca.MX.zeros(n))
         v_ax, v_t, pitch = par[0] * ca.DM.ones(n), par[1] * ca.DM(self.radius), par[2] + tw
         res_bem = section_residual(blade, self.n_blades, polar, options)(inflow, v_ax, v_t, pitch)
         fa, ft, mp = section_loads(blade, self.n_blades, polar, options)(inflow, v_ax, v_t, pitch, rho)[:3]
-        res = ca.vertcat(res_bem, ca.mtimes(ca.DM(K), tw) - mp if elastic else z[n:])
+        res = ca.vertcat(res_bem, ca.mtimes(ca.DM(K), tw) - mp if self.elastic else z[n:])
         self._residual = ca.Function("quasi_static_residual", [z, par], [res, ca.jacobian(res, z)])
         self._loads = ca.Function("section_loads", [z, par], [fa, ft, mp])
 
@@ -134,9 +141,10 @@ def aero_surface(turbine: Turbine, *, elastic: bool = True, tsr: np.ndarray | No
     degree : (int, int)
         Polynomial degree in tip-speed ratio and pitch.
     omega_ref : float (rad/s), optional
-        Rotor speed of the grid (default the synchronous speed over the gear ratio).
+        Rotor speed of the grid (default :func:`~wecs_ocp.model.drivetrain.generator.nominal_rotor_speed`).
     check : bool
-        Measure the surfaces' error against the BEM at the grid's cell centres (``fit_error``).
+        Measure the surfaces' error against the BEM at the grid's cell centres (``fit_error``; where
+        Cp >= :data:`CP_FIT_FLOOR`, the fitted domain).
 
     Raises
     ------
@@ -145,7 +153,9 @@ def aero_surface(turbine: Turbine, *, elastic: bool = True, tsr: np.ndarray | No
     ParameterError
         A grid not longer than the degree, or not increasing.
     """
-    lam = _steps(*DEFAULT_TSR) if tsr is None else np.asarray(tsr, dtype=float)
+    omega = omega_ref if omega_ref is not None else nominal_rotor_speed(turbine)
+    rotor = QuasiStaticRotor(turbine, elastic=elastic, polar=polar, options=options)
+    lam = default_tsr(turbine, omega, rotor.elastic) if tsr is None else np.asarray(tsr, dtype=float)
     if pitch_deg is None:
         fine = round(float(np.degrees(turbine.pitch.pitch_min)), 9)
         pdeg = _steps(fine, fine + DEFAULT_PITCH_SPAN[0], DEFAULT_PITCH_SPAN[1])
@@ -156,30 +166,41 @@ def aero_surface(turbine: Turbine, *, elastic: bool = True, tsr: np.ndarray | No
                              f"{len(lam)} tip-speed ratios and {len(pdeg)} pitch angles")
     beta = np.radians(pdeg)
     R, rho = turbine.rotor_radius, turbine.environment.air_density
-    omega = omega_ref if omega_ref is not None else synchronous_speed(turbine) / turbine.gearbox.ratio
-    rotor = QuasiStaticRotor(turbine, elastic=elastic, polar=polar, options=options)
     vals = _grid(rotor, turbine, lam, beta, omega)
     ok = np.isfinite(vals["cp"])
     if ok.mean() < 0.9:
         raise AeroError(f"aero_surface: the BEM has a solution at only {ok.sum()} of {ok.size} grid points; "
                         "narrow the tip-speed-ratio or pitch range")
-    surface = AeroSurface(tsr=lam, pitch=beta, values=vals, coefficients={}, fit_error={}, elastic=elastic,
+    fitted = ok & (np.nan_to_num(vals["cp"]) >= CP_FIT_FLOOR)
+    surface = AeroSurface(tsr=lam, pitch=beta, values=vals, coefficients={}, fit_error={}, elastic=rotor.elastic,
                           omega_ref=float(omega), rho=float(rho), radius=float(R),
-                          meta={"degree": degree, "grid_points": int(ok.size), "solved_points": int(ok.sum())})
+                          meta={"degree": degree, "grid_points": int(ok.size), "solved_points": int(ok.sum()),
+                                "fitted_points": int(fitted.sum())})
     L, Bg = np.meshgrid(lam, beta, indexing="ij")
-    u, v = surface._unit(L[ok], Bg[ok])
+    u, v = surface._unit(L[fitted], Bg[fitted])
     A = np.polynomial.chebyshev.chebvander2d(u, v, list(degree))
     for k in COEFFICIENTS:
-        surface.coefficients[k] = np.linalg.lstsq(A, vals[k][ok], rcond=None)[0].reshape(degree[0] + 1, degree[1] + 1)
+        surface.coefficients[k] = np.linalg.lstsq(A, vals[k][fitted], rcond=None)[0].reshape(degree[0] + 1, degree[1] + 1)
     if check:
         lam_c, beta_c = 0.5 * (lam[1:] + lam[:-1]), 0.5 * (beta[1:] + beta[:-1])
         ref = _grid(rotor, turbine, lam_c, beta_c, omega)
         Lc, Bc = np.meshgrid(lam_c, beta_c, indexing="ij")
         fit = surface(Lc, Bc)
         for k in COEFFICIENTS:
-            good = np.isfinite(ref[k])
+            good = np.isfinite(ref[k]) & (np.nan_to_num(ref["cp"]) >= CP_FIT_FLOOR)
             surface.fit_error[k] = float(np.max(np.abs(fit[k][good] - ref[k][good])))
     return surface
+
+
+def default_tsr(turbine: Turbine, omega: float, elastic: bool) -> np.ndarray:
+    """The default tip-speed ratios of the surface (-): :data:`DEFAULT_TSR`, and for a blade rigid
+    in torsion (no fold) down to the rotor's speed ``omega`` at :data:`GUST_FACTOR` x its cut-out
+    wind (TSR 2.5 for the NREL 5 MW at 12.1 rpm, where the elastic paper blade stops at 4.5)."""
+    first, last, step = DEFAULT_TSR
+    cut_out = turbine.turbine.cut_out_wind
+    if not elastic and cut_out is not None:
+        first = min(first, step * np.floor(omega * turbine.rotor_radius / (GUST_FACTOR * cut_out) / step))
+    return _steps(first, last, step)
 
 
 def _steps(first: float, last: float, step: float) -> np.ndarray:
@@ -213,7 +234,11 @@ def _grid(rotor: QuasiStaticRotor, turbine: Turbine, lam: np.ndarray, beta: np.n
 def rated_efficiency(turbine: Turbine) -> float:
     """Electrical over aerodynamic power at rated power (-): the steady drivetrain and generator on
     the grid (:func:`~wecs_ocp.model.drivetrain.testbench.drivetrain_on_grid`, rigid gearbox) at
-    the slip that delivers the turbine's rated power (generator, shaft and bearing losses)."""
+    the slip that delivers the turbine's rated power (generator, shaft and bearing losses); for a
+    variable-speed generator the product of the gear's and the generator's efficiencies (ElastoDyn's
+    ``GBoxEff``, ServoDyn's ``GenEff``: the only losses of those components)."""
+    if turbine.generator.kind == "variable-speed":
+        return turbine.drivetrain.efficiency * turbine.generator.efficiency
     bench = drivetrain_on_grid(turbine, "dq", flexible=False)
     rated = turbine.turbine.rated_power
     i_p, i_w = bench.index("y", "generator.power_e"), bench.index("x", "rotor.omega")
@@ -323,4 +348,4 @@ def preset_model(turbine: Turbine, preset: str, **options: object) -> TurbineMod
 
 
 __all__ = ["LOAD_SHAPE_WIND_RATIO", "QuasiStaticRotor", "aero_surface", "cached_surface", "load_shape_ratios",
-           "preset_model", "rated_efficiency", "rated_wind", "reduced_model", "reference_wind"]
+           "default_tsr", "preset_model", "rated_efficiency", "rated_wind", "reduced_model", "reference_wind"]

@@ -533,17 +533,22 @@ def variable_speed_parts(turbine: Turbine) -> tuple[RatioDrivetrainParams, Varia
 def variable_speed_guess(model: TurbineModel, rotor_speed: float, torque: float) -> np.ndarray:
     """States of a torque-commanded turbine turning rigidly at ``rotor_speed`` (rad/s) with the
     generator torque ``torque`` (N m): the gear's speed, the LSS twist N T / K that carries it,
-    the blades' edgewise velocities Omega r; every other state zero (pitch states included)."""
+    the blades' edgewise velocities Omega r (the modal rotor's ``rigid_rotation`` states); every
+    other state zero (pitch states included)."""
     dae, d = model.dae, variable_speed_parts(model.turbine)[0]
     x = np.zeros(dae.n_x)
     x[dae.role("x", "rotor_speed")] = rotor_speed
     x[dae.role("x", "generator_speed")] = d.ratio * rotor_speed
     x[dae.find("x", family="generator")] = torque
     x[[i for i in dae.find("x", family="drivetrain") if dae.states[i].unit == "rad"]] = d.ratio * torque / d.torsional_stiffness
+    for name, per_speed in model.meta.get("rigid_rotation", {}).items():   # the modal rotor's edge velocity
+        x[dae.index("x", name)] = per_speed * rotor_speed
     radius = model.blade.section_radius
     for b in range(1, model.n_blades + 1):
-        x[dae.find("x", role="edge_velocity", blade=b)] = rotor_speed * radius
-        x[dae.find("x", role="edge_slope_rate", blade=b)] = rotor_speed
+        edge = dae.find("x", role="edge_velocity", blade=b)
+        if edge:   # a flexible blade
+            x[edge] = rotor_speed * radius
+            x[dae.find("x", role="edge_slope_rate", blade=b)] = rotor_speed
     return x
 
 

@@ -9,14 +9,16 @@ Presets are choices of components, not branches in the solvers:
   drivetrain and a ``variable-speed`` generator, the NREL 5 MW) the generator has no electrical
   frame and ``dq`` names the full flexible model: flexible blades (rigid in torsion where the file
   gives no GJ) and tower, the ratio drivetrain, the torque-commanded generator (its command the
-  input ``generator_torque_ref``), one second-order pitch actuator per blade; ``paper`` and
-  ``reduced`` are refused (:func:`check_buildable`);
+  input ``generator_torque_ref``), one second-order pitch actuator per blade; ``paper`` is
+  refused (:func:`check_buildable`);
 - ``reduced``: the MPC's model (:func:`_reduced`): the modal rotor (rigid rotation with the
   blades' first edge and flap modes as collective modal coordinates), the tower's first
   fore-aft mode, the equivalent drivetrain spring, the dq generator without stator transients on
   the stiff grid, one collective servo, and the aerodynamic surface (``aero="surface"``: Cp, Ct,
   Cm of the BEM with the blades' quasi-static torsion), which the caller computes and passes
-  (``surface=``; :func:`wecs_ocp.linear.surface.reduced_model` does both).
+  (``surface=``; :func:`wecs_ocp.linear.surface.reduced_model` does both). A variable-speed
+  turbine's reduced model keeps its ratio drivetrain and torque-commanded generator (already one
+  spring and one lag) and takes one collective second-order actuator.
 
 Coupling (paper §2.6 and beyond): each section's axial inflow is its wind (power-law shear at
 the section's height as the blade turns) minus its absolute flapwise velocity, which includes
@@ -527,8 +529,7 @@ def check_buildable(turbine: Turbine, preset: str, pitch_input: str = "angle") -
     ParameterError
         An unknown preset; a drivetrain and generator pair or a pitch kind without components
         (:data:`POWERTRAINS`, :data:`PITCH_KINDS`); a variable-speed generator in the ``paper``
-        preset (it has no abc frame) or the ``reduced`` one (its generator is the induction
-        machine's); motor voltages as the pitch inputs of a second-order actuator.
+        preset (it has no abc frame); motor voltages as the pitch inputs of a second-order actuator.
     """
     if preset not in PRESETS:
         raise ParameterError(f"unknown preset '{preset}'; expected one of {', '.join(PRESETS)}")
@@ -540,11 +541,10 @@ def check_buildable(turbine: Turbine, preset: str, pitch_input: str = "angle") -
     if turbine.pitch.kind not in PITCH_KINDS:
         raise ParameterError(f"{turbine.name}: no component for the pitch kind '{turbine.pitch.kind}'; expected one of "
                              f"{', '.join(PITCH_KINDS)}")
-    if turbine.generator.kind == "variable-speed" and preset != "dq":
-        why = ("has no stator circuit, so no abc frame" if preset == "paper"
-               else "is not the reduced preset's (its generator is the induction machine without stator transients)")
-        raise ParameterError(f"{turbine.name}: preset '{preset}' does not fit a variable-speed generator, which {why}; "
-                             "use preset 'dq' (the full flexible model with the torque-commanded generator)")
+    if turbine.generator.kind == "variable-speed" and preset == "paper":
+        raise ParameterError(f"{turbine.name}: preset 'paper' does not fit a variable-speed generator, which has no "
+                             "stator circuit, so no abc frame; use preset 'dq' (the full flexible model with the "
+                             "torque-commanded generator) or 'reduced'")
     if turbine.pitch.kind == "second-order" and pitch_input != "angle":
         raise ParameterError(f"{turbine.name}: the second-order pitch actuator takes pitch angles, not motor voltages; "
                              f"got pitch_input '{pitch_input}', use 'angle'")
@@ -552,10 +552,13 @@ def check_buildable(turbine: Turbine, preset: str, pitch_input: str = "angle") -
 
 def preset_description(turbine: Turbine, preset: str) -> str:
     """What a preset means for this turbine: its description, or for a variable-speed turbine's
-    ``dq`` the components that stand in for the generator and grid."""
+    ``dq`` and ``reduced`` the components that stand in for the generator and grid."""
     if preset == "dq" and turbine.generator.kind == "variable-speed":
         return ("flexible blades and tower, ratio drivetrain, torque-commanded generator (no electrical frame: "
                 "'dq' is the full flexible model), second-order pitch actuators")
+    if preset == "reduced" and turbine.generator.kind == "variable-speed":
+        return ("modal rotor (rotation, first edge and flap modes) + aerodynamic surface, first tower fore-aft mode, "
+                "ratio drivetrain, torque-commanded generator, collective second-order pitch actuator")
     return PRESETS[preset].description
 
 
@@ -671,55 +674,37 @@ def _reduced(turbine: Turbine, surface: AeroSurface, sections: int | None, pitch
 
     Components: ``rotor`` (:func:`~.structure.modal_rotor.modal_rotor_component` with the surface's
     load shapes), ``tower`` (the first fore-aft mode, less the mass the rotor's flap mode carries),
-    ``pitch`` (the collective servo, the blades' torsional inertia on its axis), ``drivetrain``
-    (:func:`~.drivetrain.shaft.equivalent_shaft`), ``generator`` (the dq machine without stator
-    transients on the stiff grid, the gear bodies' inertia on its rotor) and the block ``aero``
-    (:func:`~.aero.surface.surface_block`). ``sections`` refines the tower's beam only.
+    ``pitch`` (the collective drive: :func:`_reduced_pitch`), ``drivetrain`` and ``generator``
+    (:func:`_reduced_powertrain`) and the block ``aero`` (:func:`~.aero.surface.surface_block`).
+    ``sections`` refines the tower's beam only.
     """
     B = turbine.turbine.n_blades
     blade = turbine.blade
     top_mass = turbine.nacelle.mass + turbine.hub.mass + B * blade.total_mass
-    rigid = with_changes(turbine, pitch={"blade_pitch_inertia": turbine.pitch.blade_pitch_inertia
-                                         + float(np.sum(blade.torsional_inertia))})
-    heavy = with_changes(turbine, generator={"inertia": turbine.generator.inertia + lumped_inertia(turbine)})
     comps = [modal_rotor_component(turbine, surface.load_shape["edge"], surface.load_shape["flap"]),
              modal_tower_component(turbine, top_mass, turbine.nacelle.tilt_inertia, sections,
-                                   carried_mass=flap_carried_mass(turbine)),
-             _servo_tags(pitch_servo(rigid, blades=B, name="pitch")), equivalent_shaft(turbine),
-             induction_generator(heavy, "dq", stator_transients=False)]
-    bonds = [Bond("rotor.lss", "drivetrain.rotor"), Bond("drivetrain.generator", "generator.shaft"),
-             Bond("rotor.tower_fa_force", "tower.top_fa_force"), Bond("pitch.blade", "rotor.tors")]
+                                   carried_mass=flap_carried_mass(turbine))]
+    bonds = [Bond("rotor.lss", "drivetrain.rotor"), Bond("rotor.tower_fa_force", "tower.top_fa_force"),
+             Bond("pitch.blade", "rotor.tors")]
     links = [Link("input:wind", "aero.wind"), Link("rotor.aero.v_axial", "aero.v_axial"),
-             Link("rotor.aero.omega", "aero.omega"), Link("pitch.pitch", "aero.pitch"),
-             Link("input:grid_voltage", "generator.voltage_pu")]
+             Link("rotor.aero.omega", "aero.omega"), Link("pitch.pitch", "aero.pitch")]
     links += [Link(f"aero.{k}", f"rotor.aero.{k}") for k in ("torque", "thrust", "pitch_moment")]
     inputs = [Signal("wind", "m/s", "rotor-effective wind speed", role="wind")]
-    if pitch_input == "angle":
-        comps.append(pitch_controller(rigid, name="pitch_control"))
-        links += [Link("input:pitch_ref", "pitch_control.pitch_ref"), Link("pitch.pitch", "pitch_control.pitch"),
-                  Link("pitch.rate", "pitch_control.pitch_rate"), Link("pitch_control.voltage", "pitch.voltage")]
-        inputs.append(Signal("pitch_ref", "rad", "pitch reference of the servo's inner loop", role="pitch_ref"))
-    else:
-        links.append(Link("input:pitch_voltage", "pitch.voltage"))
-        inputs.append(Signal("pitch_voltage", "V", "pitch motor voltage command", role="pitch_voltage"))
-    inputs.append(Signal("grid_voltage", "-", "grid source voltage, per unit of the rated voltage", role="grid_voltage"))
+    drive, powertrain = _reduced_pitch(turbine, pitch_input), _reduced_powertrain(turbine)
+    comps += drive.comps[:1] + powertrain.comps + drive.comps[1:]   # the servo's position loop last (the state order)
+    for parts in (drive, powertrain):
+        bonds += parts.bonds
+        links += parts.links
+        inputs += parts.inputs
     blocks = [surface_block(surface, B, "aero")]
     edge = comps[0].meta["edge"]
     edge_ratio = edge.coupling / edge.modal_mass   # the edge mode's absolute velocity per rotor speed, at rest on the rotor
     dae = assemble("wecs_reduced", comps, bonds, links, inputs, blocks,
                    meta={"preset": "reduced", "sections": sections, "pitch_input": pitch_input, "aero": "surface"})
-    signals = {
-        "rotor_speed": "rotor.omega", "azimuth": "rotor.psi1", "generator_speed": "generator.speed",
-        "lss_torque": "drivetrain.lss_torque", "hss_torque": "drivetrain.hss_torque",
-        "electrical_power": "generator.power_e", "gearbox_vibration": "drivetrain.gearbox_vibration",
-        "tower_top_fa": "tower.top_fa.deflection", "tower_top_acc": "tower.top_fa.acceleration",
-        "tower_base_moment": "tower.base_fa.moment", "slip": "generator.slip",
-        "stator_current": "generator.stator_current_rms", "electromagnetic_torque": "generator.torque_e",
-        "pitch1": "pitch.pitch", "pitch_current1": "pitch.current", "pitch_rate1": "pitch.rate",
-        "aero_torque": "aero.torque", "aero_power": "aero.power", "thrust": "aero.thrust", "tsr": "aero.tsr",
-        "aero_pitch_moment": "aero.pitch_moment", "aero_speed": "rotor.aero.omega", "aero_axial_velocity": "rotor.aero.v_axial",
-        "edge_rate": "rotor.edge.rate", "flap_rate": "rotor.flap.rate",
-    }
+    signals = {**output_roles(dae), "azimuth": "rotor.psi1",
+               "aero_torque": "aero.torque", "aero_power": "aero.power", "thrust": "aero.thrust", "tsr": "aero.tsr",
+               "aero_pitch_moment": "aero.pitch_moment", "aero_speed": "rotor.aero.omega",
+               "aero_axial_velocity": "rotor.aero.v_axial", "edge_rate": "rotor.edge.rate", "flap_rate": "rotor.flap.rate"}
     return TurbineModel(turbine=turbine, preset=PRESETS["reduced"], dae=dae, blade=blade, pitch_input=pitch_input,
                         shear_exponent=0.0, signals=signals, aero="surface",
                         meta={"sections": sections, "surface": surface, "rigid_rotation": {"rotor.edge.w": edge_ratio},
@@ -727,6 +712,48 @@ def _reduced(turbine: Turbine, surface: AeroSurface, sections: int | None, pitch
                               "bond_signals": [_bond_signals(comps, b) for b in bonds],
                               "links": [(k.source, k.target) for k in links],
                               "components": [c.name for c in comps], "blocks": [b.name for b in blocks]})
+
+
+def _reduced_pitch(turbine: Turbine, pitch_input: str) -> _Parts:
+    """The reduced preset's collective pitch drive ``pitch`` with its command input: the DC servo
+    carrying the blades' torsional inertia on its axis (with its position loop ``pitch_control`` on
+    angle inputs), or the kinematic second-order actuator."""
+    p = turbine.pitch
+    ref = Signal("pitch_ref", "rad", "collective pitch reference", role="pitch_ref")
+    if isinstance(p, SecondOrderPitchParams):
+        return _Parts(comps=[second_order_pitch_actuator(frequency=p.natural_frequency, damping=p.damping_ratio,
+                                                         pitch_min=p.pitch_min, pitch_max=p.pitch_max,
+                                                         rate_limit=p.pitch_rate_limit, name="pitch")],
+                      links=[Link("input:pitch_ref", "pitch.pitch_ref")], inputs=[ref])
+    B = turbine.turbine.n_blades
+    rigid = with_changes(turbine, pitch={"blade_pitch_inertia": p.blade_pitch_inertia
+                                         + float(np.sum(turbine.blade.torsional_inertia))})
+    out = _Parts(comps=[_servo_tags(pitch_servo(rigid, blades=B, name="pitch"))])
+    if pitch_input == "angle":
+        out.comps.append(pitch_controller(rigid, name="pitch_control"))
+        out.links += [Link("input:pitch_ref", "pitch_control.pitch_ref"), Link("pitch.pitch", "pitch_control.pitch"),
+                      Link("pitch.rate", "pitch_control.pitch_rate"), Link("pitch_control.voltage", "pitch.voltage")]
+        out.inputs.append(replace(ref, description="pitch reference of the servo's inner loop"))
+    else:
+        out.links.append(Link("input:pitch_voltage", "pitch.voltage"))
+        out.inputs.append(Signal("pitch_voltage", "V", "pitch motor voltage command", role="pitch_voltage"))
+    return out
+
+
+def _reduced_powertrain(turbine: Turbine) -> _Parts:
+    """The reduced preset's drivetrain and generator (their ``drivetrain.rotor`` port left for the
+    modal rotor): the equivalent shaft and the dq induction machine without stator transients on
+    the stiff grid, the gear bodies' inertia on its rotor; or the ratio drivetrain and the
+    torque-commanded generator of the full model (:func:`_powertrain`), which are already a
+    single spring and a lag."""
+    if turbine.generator.kind == "variable-speed":
+        return _powertrain(turbine, PRESETS["dq"])
+    heavy = with_changes(turbine, generator={"inertia": turbine.generator.inertia + lumped_inertia(turbine)})
+    return _Parts(comps=[equivalent_shaft(turbine), induction_generator(heavy, "dq", stator_transients=False)],
+                  bonds=[Bond("drivetrain.generator", "generator.shaft")],
+                  links=[Link("input:grid_voltage", "generator.voltage_pu")],
+                  inputs=[Signal("grid_voltage", "-", "grid source voltage, per unit of the rated voltage",
+                                 role="grid_voltage")])
 
 
 def _servo_tags(servo: Component) -> Component:

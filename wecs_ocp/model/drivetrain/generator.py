@@ -126,6 +126,16 @@ def synchronous_speed(turbine: Turbine) -> float:
     return 2.0 * np.pi * turbine.grid.frequency / turbine.generator.pole_pairs
 
 
+def nominal_rotor_speed(turbine: Turbine) -> float:
+    """The rotor speed (rad/s) the reduced model's blade modes and coefficient surface are made at:
+    the synchronous speed over the gear ratio for the fixed-speed induction machine on the grid,
+    the rated generator speed over the ratio (ROSCO's ``VS_RefSpd``, Jonkman 2009's 12.1 rpm for
+    the NREL 5 MW) for the variable-speed generator."""
+    if turbine.generator.kind == "variable-speed":
+        return turbine.generator.rated_speed / turbine.drivetrain.ratio
+    return synchronous_speed(turbine) / turbine.gearbox.ratio
+
+
 def induction_generator(turbine: Turbine, frame: Frame = "dq", *, name: str = "generator",
                         stator_transients: bool = True) -> Component:
     """The squirrel-cage induction machine as a :class:`Component`.

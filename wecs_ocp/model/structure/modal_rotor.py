@@ -46,13 +46,14 @@ import numpy as np
 from ...errors import ParameterError
 from ...parameters import Turbine
 from ..component import Component, Port, Signal, make_component
-from ..drivetrain.generator import synchronous_speed
+from ..drivetrain.generator import nominal_rotor_speed
 from .reduced import BladeMode, blade_mode, rigid_rotor_inertia
 
 
 def rotor_blade_modes(turbine: Turbine) -> tuple[BladeMode, BladeMode]:
-    """The blades' first edge and flap modes at the synchronous rotor speed (the modal rotor's)."""
-    omega = synchronous_speed(turbine) / turbine.gearbox.ratio
+    """The blades' first edge and flap modes at the nominal rotor speed (the modal rotor's; the
+    synchronous speed of a fixed-speed turbine, the rated speed of a variable-speed one)."""
+    omega = nominal_rotor_speed(turbine)
     return blade_mode(turbine, "edge", omega), blade_mode(turbine, "flap", omega)
 
 
@@ -135,7 +136,8 @@ def modal_rotor_component(turbine: Turbine, edge_load_ratio: float, flap_load_ra
                Signal("aero.w_pitch", "rad/s"),
                *[Signal(f"psi{b}", "rad", f"azimuth of blade {b}", role="azimuth", blade=b) for b in range(1, B + 1)],
                Signal("edge.rate", "m/s", "collective edge deflection rate"),
-               Signal("flap.rate", "m/s", "collective flap deflection rate"), Signal("omega", "rad/s", "rotor speed")]
+               Signal("flap.rate", "m/s", "collective flap deflection rate"),
+               Signal("omega", "rad/s", "rotor speed", role="rotor_speed")]
     y = ca.vertcat(omega, -(thrust - r_f * F_f), -M_p, omega + edge_load_ratio * rate_e, v_t + flap_load_ratio * rate_f,
                    w_p, azimuth, rate_e, rate_f, omega)
     ports = [Port("lss", "lss.torque", "lss.omega", "effort"), Port("tower_fa_force", "tower_fa.force", "tower_fa.v", "flow"),
