@@ -1,6 +1,7 @@
 """The one benchmark report: run every ``benchmarks/bench_*.py`` and write one JSON and one Markdown table.
 
-    python -m benchmarks [--quick] [--only NAME ...] [--out DIR]
+    python -m benchmarks [--quick] [--only NAME ...] [--out DIR] [--previous FILE] [--save-previous]
+                         [--docs FILE ...]
 
 Protocol: a bench module may expose ``run(quick: bool) -> list[dict]``, each dict a figure with
 the keys ``name``, ``value``, ``peer``, ``peer_value``, ``ratio``, ``target`` and ``unit`` (and
@@ -13,6 +14,13 @@ Modules without their own ``run``: ``bench_bem`` and ``bench_generator`` are ada
 any other is run as a script in a subprocess (with ``--quick`` if it accepts it) and every
 printed line with "ratio ... N" ("ratio a / b = N", "ratio: N", "ratio N") becomes a figure. A
 module that fails is reported with its error; the others still run.
+
+Against the previous figures: ``benchmarks/previous.json`` (committed) is the report that the docs'
+table was made from; each figure of this run is shown beside its previous ratio (the same bench
+and name) and the change. ``--save-previous`` makes this run the new previous report;
+``--docs FILE`` writes the table into FILE between the lines ``<!-- benchmarks:start -->`` and
+``<!-- benchmarks:end -->`` (docs/benchmarks.md carries them), so the published table is always a
+report's, never typed by hand.
 """
 from __future__ import annotations
 
@@ -34,6 +42,8 @@ from types import ModuleType
 from typing import Any
 
 HERE = Path(__file__).resolve().parent
+PREVIOUS = HERE / "previous.json"
+MARK_START, MARK_END = "<!-- benchmarks:start -->", "<!-- benchmarks:end -->"
 KEYS = ("name", "value", "peer", "peer_value", "ratio", "target", "unit")
 SPEEDUP, GROWTH = "peer / value", "value / peer"
 _NUMBER = r"([-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?)"
@@ -180,6 +190,34 @@ def _num(v: Any, unit: str = "") -> str:
     return f"{v:.3g} {unit}".strip()
 
 
+def with_previous(report: dict[str, Any], previous: dict[str, Any] | None) -> dict[str, Any]:
+    """Each figure with ``previous_ratio`` (the previous report's ratio of the same bench and name,
+    None if it had none) and ``change_percent`` (this ratio against it)."""
+    before = {(r["bench"], r["name"]): r.get("ratio") for r in (previous or {}).get("figures", [])}
+    figures = []
+    for row in report["figures"]:
+        old, new = before.get((row["bench"], row["name"])), row.get("ratio")
+        change = 100.0 * (new / old - 1.0) if isinstance(old, int | float) and old and isinstance(new, int | float) else None
+        figures.append({**row, "previous_ratio": old, "change_percent": change})
+    return {**report, "figures": figures, "previous_date": (previous or {}).get("date")}
+
+
+def write_docs(path: Path, table: str) -> None:
+    """Replace the lines between the benchmark markers of ``path`` with ``table``.
+
+    Raises
+    ------
+    SystemExit
+        The file or its markers are missing (the message says which).
+    """
+    text = path.read_text(encoding="utf-8") if path.is_file() else None
+    if text is None or MARK_START not in text or MARK_END not in text:
+        raise SystemExit(f"--docs {path}: expected a file with the lines {MARK_START} and {MARK_END}")
+    head, rest = text.split(MARK_START, 1)
+    tail = rest.split(MARK_END, 1)[1]
+    path.write_text(f"{head}{MARK_START}\n{table}{MARK_END}{tail}", encoding="utf-8")
+
+
 def markdown(report: dict[str, Any]) -> str:
     """The report as a Markdown table (ratios are what travel between machines)."""
     m = report["machine"]
@@ -187,17 +225,20 @@ def markdown(report: dict[str, Any]) -> str:
              f"{m['cores']} cores (load average {m['load_average_1min']:.1f} at the start), "
              f"Python {m['python']}, CasADi {m['libraries'].get('casadi', '?')}. "
              "Each figure's peer is measured in the same run; the ratio is peer / value (a speed-up) unless "
-             "marked (growth: value / peer).", "",
-             "| bench | figure | value | peer | peer value | ratio | target | met |",
-             "|---|---|---|---|---|---|---|---|"]
+             "marked (growth: value / peer)." + (f" Previous: the report of {report['previous_date']}."
+                                                 if report.get("previous_date") else ""), "",
+             "| bench | figure | value | peer | peer value | ratio | target | met | previous ratio | change |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for row in report["figures"]:
         ratio = _num(row["ratio"]) + (" (growth)" if row.get("ratio_is") == GROWTH and row["ratio"] else "")
         ok = {True: "yes", False: "no", None: ""}[met(row)]
         target = ("<= " if row.get("ratio_is") == GROWTH else ">= ") + _num(row["target"]) if row["target"] else ""
+        change = row.get("change_percent")
         lines.append(f"| {row['bench']} | {row['name']} | {_num(row['value'], row['unit'])} | {row['peer'] or ''} | "
-                     f"{_num(row['peer_value'], row['unit'])} | {ratio} | {target} | {ok} |")
+                     f"{_num(row['peer_value'], row['unit'])} | {ratio} | {target} | {ok} | "
+                     f"{_num(row.get('previous_ratio'))} | {'' if change is None else f'{change:+.0f} %'} |")
     for name, err in report["errors"].items():
-        lines.append(f"| {name} | failed: {err.splitlines()[0][:120]} | | | | | | |")
+        lines.append(f"| {name} | failed: {err.splitlines()[0][:120]} | | | | | | | | |")
     return "\n".join(lines) + "\n"
 
 
@@ -207,7 +248,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", nargs="+", metavar="NAME", help="run only these bench modules (e.g. bench_sweep)")
     parser.add_argument("--out", default=str(HERE / "out"), metavar="DIR",
                         help="folder of report.json and report.md (default benchmarks/out, git-ignored)")
+    parser.add_argument("--previous", default=str(PREVIOUS), metavar="FILE",
+                        help="the report to compare with (default benchmarks/previous.json)")
+    parser.add_argument("--save-previous", action="store_true", help="make this run's report the previous one")
+    parser.add_argument("--docs", nargs="+", default=[], metavar="FILE",
+                        help="write the table into these files, between their benchmark markers")
     args = parser.parse_args(argv)
+    docs = [Path(d) for d in args.docs]
+    for path in docs:   # before any bench: a wrong file fails at once
+        text = path.read_text(encoding="utf-8") if path.is_file() else ""
+        if MARK_START not in text or MARK_END not in text:
+            parser.error(f"--docs {path}: expected a file with the lines {MARK_START} and {MARK_END}")
+    previous_path = Path(args.previous)
+    previous = json.loads(previous_path.read_text(encoding="utf-8")) if previous_path.is_file() else None
     names = discover()
     if args.only:
         wanted = [n if n.startswith("bench_") else f"bench_{n}" for n in args.only]
@@ -231,9 +284,14 @@ def main(argv: list[str] | None = None) -> int:
               "errors": errors, "bench_wall_time_s": timings}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "report.json").write_text(json.dumps(report, indent=1, allow_nan=False, default=str) + "\n", encoding="utf-8")
-    table = markdown(report)
+    text = json.dumps(report, indent=1, allow_nan=False, default=str) + "\n"
+    (out / "report.json").write_text(text, encoding="utf-8")
+    table = markdown(with_previous(report, previous))
     (out / "report.md").write_text(table, encoding="utf-8")
+    for path in docs:
+        write_docs(path, table)
+    if args.save_previous:
+        previous_path.write_text(text, encoding="utf-8")
     print(table)
     print(f"written: {out / 'report.json'}, {out / 'report.md'}", file=sys.stderr)
     return 1 if errors else 0

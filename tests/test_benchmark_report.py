@@ -1,0 +1,38 @@
+"""``python -m benchmarks``: each figure beside its previous ratio, and the docs' table written from the report."""
+from __future__ import annotations
+
+import pytest
+
+from benchmarks.report import MARK_END, MARK_START, figure, main, markdown, with_previous, write_docs
+
+
+def _report(ratio: float) -> dict:
+    row = {"bench": "bench_x", **figure("solve", 1.0, "s", "peer", ratio, target=2.0)}
+    return {"date": "2026-12-24", "quick": True, "figures": [row], "errors": {},
+            "machine": {"cpu": "cpu", "cores": 2, "load_average_1min": 0.5, "python": "3.11", "libraries": {}}}
+
+
+def test_each_figure_is_compared_with_the_previous_report():
+    now = with_previous(_report(3.0), _report(2.0))
+    row = now["figures"][0]
+    assert row["previous_ratio"] == 2.0 and row["change_percent"] == pytest.approx(50.0)
+    assert "| 2 | +50 % |" in markdown(now) and "Previous: the report of 2026-12-24." in markdown(now)
+    first = with_previous(_report(3.0), None)["figures"][0]
+    assert first["previous_ratio"] is None and first["change_percent"] is None
+
+
+def test_the_docs_table_is_replaced_between_the_markers(tmp_path):
+    page = tmp_path / "benchmarks.md"
+    page.write_text(f"# Benchmarks\n\nabove\n{MARK_START}\nold table\n{MARK_END}\nbelow\n")
+    write_docs(page, "| new | table |\n")
+    assert page.read_text() == f"# Benchmarks\n\nabove\n{MARK_START}\n| new | table |\n{MARK_END}\nbelow\n"
+
+
+def test_a_docs_file_without_markers_is_refused_before_any_bench(tmp_path, capsys):
+    page = tmp_path / "plain.md"
+    page.write_text("# no markers\n")
+    with pytest.raises(SystemExit) as exc:
+        main(["--only", "bench_mpc", "--docs", str(page), "--out", str(tmp_path / "out")])
+    assert exc.value.code == 2
+    assert "expected a file with the lines" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
