@@ -63,7 +63,8 @@ def test_modes_of_the_blade(run):
                                   ("mpc",), ("paper",)])
 def test_paper_only_commands_say_so(run, argv):
     code, _, err = run(*argv, "--turbine", "nrel5mw")
-    assert code != 0 and "is for the paper's turbine" in err and "trim, linearize and campbell" in err
+    assert code != 0 and "is for the paper's turbine" in err
+    assert "trim, linearize, campbell, power-curve, simulate and sweep" in err
 
 
 def test_simulate_eog_under_the_rosco_law(run, tmp_path):

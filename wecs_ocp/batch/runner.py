@@ -34,7 +34,7 @@ from ..cache import Cache
 from ..errors import ParameterError, WecsError, is_interrupt
 from .kinds import KindFunction, get_kind
 from .spec import Case, Sweep, scaled_turbine, turbine_from_text
-from .store import MANIFEST, MANIFEST_SCHEMA, atomic_write_json, canonical_json, read_json, sha256_text
+from .store import MANIFEST, MANIFEST_SCHEMA, atomic_write_json, bundle_sha256, canonical_json, read_json
 
 Progress = Callable[[int, int, Case | None, str], None]
 LOCK = ".lock"
@@ -61,15 +61,18 @@ class SweepSummary:
 _TURBINES: Cache[Any] = Cache(32)
 
 
-def run_case(function: KindFunction, turbine_text: str, settings: Mapping[str, Any], seed: int) -> dict[str, Any]:
+def run_case(function: KindFunction, turbine_text: str, settings: Mapping[str, Any], seed: int,
+             turbine_files: tuple[tuple[str, str], ...] = ()) -> dict[str, Any]:
     """Run one case (on a worker): ``{"ok": True, "result", "wall_time_s", "worker"}`` or, for a
-    WecsError, ``{"ok": False, "error"}``. Any other exception propagates (dask retries it)."""
+    WecsError, ``{"ok": False, "error"}``. Any other exception propagates (dask retries it).
+    ``turbine_files``: the files the turbine file references (:func:`~.spec.referenced_files`)."""
     start = time.perf_counter()
-    sha = sha256_text(turbine_text)
+    sha = bundle_sha256(turbine_text, turbine_files)
     scales = canonical_json({k: v for k, v in settings.items() if k.startswith("scale.")})
     worker = f"{socket.gethostname()}:{os.getpid()}"
     try:
-        turbine = _TURBINES.get((sha, scales), lambda: scaled_turbine(turbine_from_text(turbine_text), dict(settings)))
+        turbine = _TURBINES.get((sha, scales), lambda: scaled_turbine(turbine_from_text(turbine_text, turbine_files),
+                                                                          dict(settings)))
         result = function(turbine, settings, seed)
     except WecsError as exc:
         return {"ok": False, "error": f"{type(exc).__name__}: {exc}", "worker": worker}
@@ -240,7 +243,7 @@ def _run_here(todo: list[Case], sweep: Sweep, book: _Book, tries: int, progress:
         function = get_kind(case.kind).function
         for attempt in range(tries + 1):
             try:
-                outcome = run_case(function, sweep.turbine_text, case.settings, case.seed)
+                outcome = run_case(function, sweep.turbine_text, case.settings, case.seed, sweep.turbine_files)
                 break
             except Exception as exc:  # noqa: BLE001 - a bug in a kind: retried, then recorded, the sweep goes on
                 if is_interrupt(exc):   # Ctrl-C inside a CasADi call: no bug, the user stops the sweep
@@ -281,7 +284,7 @@ def _run_dask(todo: list[Case], sweep: Sweep, book: _Book, tries: int, progress:
             key = f"wecs-ocp-{case.case_id}"
             by_key[key] = case
             futures.append(client.submit(run_case, get_kind(case.kind).function, sweep.turbine_text, case.settings,
-                                         case.seed, key=key, retries=tries, pure=False))
+                                         case.seed, sweep.turbine_files, key=key, retries=tries, pure=False))
         for k, future in enumerate(as_completed(futures), start=1):
             case = by_key[future.key]
             if future.status == "error":

@@ -4,7 +4,7 @@ Schema (``docs/batch.md`` has the full text)::
 
     schema = 1                        # required
     name = "tower study"              # optional (default: the file name)
-    turbine = "my_turbine.toml"       # optional, relative to this file (default: the shipped turbine)
+    turbine = "my_turbine.toml"       # optional, relative to this file, or a shipped name (default: the paper's)
     results_dir = "tower_study.out"   # optional, relative to this file (default: "<file stem>.results")
     retries = 2                       # optional: extra attempts when a worker dies or a case raises a bug
 
@@ -20,7 +20,8 @@ Schema (``docs/batch.md`` has the full text)::
     pitch_deg = [0.0, 2.0]
 
 Each study expands to grid x seeds cases; a case is identified by the hash of its kind, its
-settings (defaults filled in), its seed and the SHA-256 of the turbine file's text.
+settings (defaults filled in), its seed and the SHA-256 of the turbine file's text with the files it
+references (its polar tables: :func:`referenced_files`), which travel with the sweep to the workers.
 """
 from __future__ import annotations
 
@@ -36,9 +37,9 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
-from ..parameters import DEFAULT_TURBINE, Turbine, load_turbine, with_changes
+from ..parameters import DEFAULT_TURBINE, Turbine, load_turbine, shipped_turbines, with_changes
 from .kinds import get_kind
-from .store import cached_text, canonical_json, sha256_text
+from .store import bundle_sha256, cached_bundle, cached_text, canonical_json, sha256_text
 
 _TOP = ("schema", "name", "turbine", "results_dir", "retries", "study")
 _STUDY = ("kind", "name", "seeds", "settings", "grid")
@@ -82,10 +83,11 @@ class Sweep:
     results_dir: Path
     retries: int
     cases: tuple[Case, ...]
+    turbine_files: tuple[tuple[str, str], ...] = ()
 
     @property
     def turbine_sha256(self) -> str:
-        return sha256_text(self.turbine_text)
+        return bundle_sha256(self.turbine_text, self.turbine_files)
 
 
 def _fail(where: str, msg: str) -> ParameterError:
@@ -201,16 +203,20 @@ def load_sweep(path: str | Path, results_dir: str | Path | None = None,
         text = resources.files("wecs_ocp.data").joinpath(DEFAULT_TURBINE).read_text(encoding="utf-8")
         turbine = load_turbine()
         turbine_label = turbine.source_file
+        files = ()
     else:
         if not isinstance(turbine_file, str):
             raise _fail(f"{label}: turbine", f"expected a file name, got {turbine_file!r}")
         tpath = (p.parent / turbine_file) if not Path(turbine_file).is_absolute() else Path(turbine_file)
+        if not tpath.exists() and turbine_file in shipped_turbines():   # a shipped turbine's name
+            tpath = Path(str(resources.files("wecs_ocp.data").joinpath(shipped_turbines()[turbine_file])))
         try:
             text = tpath.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as exc:
             raise _fail(f"{label}: turbine", f"cannot read '{tpath}' ({exc})") from None
         turbine = load_turbine(tpath)
         turbine_label = str(tpath)
+        files = referenced_files(turbine, tpath.parent)
     if results_dir is None:
         rd = data.get("results_dir", f"{p.stem}.results")
         if not isinstance(rd, str) or not rd:
@@ -221,13 +227,38 @@ def load_sweep(path: str | Path, results_dir: str | Path | None = None,
     studies = data.get("study")
     if not isinstance(studies, list) or not studies or not all(isinstance(s, dict) for s in studies):
         raise _fail(f"{label}: study", "expected one or more [[study]] tables")
-    sha = sha256_text(text)
+    sha = bundle_sha256(text, files)
     cases: list[Case] = []
     seen: set[str] = set()
     for k, study in enumerate(studies, start=1):
         cases += _expand(f"{label}: study[{k}]", study, turbine, sha, seen)
     return Sweep(name=name, source=label, turbine_text=text, turbine_label=turbine_label, results_dir=results,
-                 retries=retries, cases=tuple(cases))
+                 retries=retries, cases=tuple(cases), turbine_files=files)
+
+
+def referenced_files(turbine: Turbine, folder: Path) -> tuple[tuple[str, str], ...]:
+    """The polar files a turbine file references inside its ``folder`` (the blade's ``airfoil`` and
+    the schema-2 ``[airfoils]`` tables), as (path relative to the folder, text), sorted. A file
+    outside the folder keeps its absolute path in the turbine file and is read from there.
+
+    Raises
+    ------
+    ParameterError
+        A referenced file that cannot be read as text.
+    """
+    b = turbine.blade
+    paths = {b.airfoil, *(p for section in b.section_airfoils for p, _ in section)}
+    root = folder.resolve()
+    out = []
+    for p in sorted(paths):
+        path = Path(p)
+        if not path.is_absolute() or root not in path.resolve().parents:
+            continue   # a shipped polar's name, or a file outside the folder
+        try:
+            out.append((path.resolve().relative_to(root).as_posix(), path.read_text(encoding="utf-8")))
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ParameterError(f"{turbine.source_file}: cannot read the polar file {path} ({exc})") from None
+    return tuple(out)
 
 
 def _expand(where: str, study: dict[str, Any], turbine: Turbine, sha: str, seen: set[str]) -> list[Case]:
@@ -274,6 +305,7 @@ def _expand(where: str, study: dict[str, Any], turbine: Turbine, sha: str, seen:
     return out
 
 
-def turbine_from_text(text: str) -> Turbine:
-    """Load a turbine from its file text, through a content-addressed copy in the private cache."""
-    return load_turbine(cached_text(text, ".toml"))
+def turbine_from_text(text: str, files: tuple[tuple[str, str], ...] = ()) -> Turbine:
+    """Load a turbine from its file text and the files it references (:func:`referenced_files`),
+    through a content-addressed copy in the private cache."""
+    return load_turbine(cached_bundle(text, files) if files else cached_text(text, ".toml"))

@@ -106,3 +106,37 @@ def cached_text(text: str, suffix: str) -> Path:
             fh.write(text)
         os.replace(tmp, path)
     return path
+
+
+def bundle_sha256(text: str, files: tuple[tuple[str, str], ...]) -> str:
+    """The identity of a turbine file with the files it references (relative path, text): the
+    SHA-256 of the text alone when it references none, else of the canonical JSON of both."""
+    return sha256_text(text) if not files else sha256_text(canonical_json({"turbine": text, "files": files}))
+
+
+def cached_bundle(text: str, files: tuple[tuple[str, str], ...]) -> Path:
+    """The turbine file ``text`` in the private cache with the files it references beside it at
+    their relative paths (the polar tables of a turbine file), in a folder named by
+    :func:`bundle_sha256`; each file written once, atomically. Returns the turbine file's path.
+
+    Raises
+    ------
+    ParameterError
+        A relative path that leaves the bundle's folder.
+    """
+    folder = cache_dir() / "content" / bundle_sha256(text, files)
+    for rel, content in (("turbine.toml", text), *files):
+        path = (folder / rel).resolve()
+        if folder.resolve() not in path.parents:
+            raise ParameterError(f"turbine bundle: the file '{rel}' lies outside the turbine file's folder")
+        try:
+            intact = path.read_text(encoding="utf-8") == content
+        except (OSError, UnicodeDecodeError):
+            intact = False
+        if not intact:
+            path.parent.mkdir(mode=0o700, parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=".", suffix=".tmp", dir=path.parent)
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                fh.write(content)
+            os.replace(tmp, path)
+    return folder / "turbine.toml"
