@@ -6,18 +6,29 @@ turbine's parameters) field by field, so two turbines that differ in one paramet
 entry and two equal ones do. Any other object (a built model, a polar with cached tables) is keyed
 by identity through a weak reference: its entries go when it is garbage-collected, and a new object
 at the same address never sees them.
+
+The compiled functions (:func:`compiled`) are a cache on disk: CasADi's generated C code of a
+model's functions, compiled once into a shared library named by the content hash of the
+functions, the CasADi version and the compiler.
 """
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
 import weakref
 from collections import OrderedDict
-from collections.abc import Callable, Hashable
+from collections.abc import Callable, Hashable, Sequence
+from pathlib import Path
 from typing import Generic, TypeVar
 
+import casadi as ca
 import numpy as np
 
-from .errors import ParameterError
+from .errors import ParameterError, WecsError
 
 V = TypeVar("V")
 
@@ -127,3 +138,96 @@ class Cache(Generic[V]):
 
     def clear(self) -> None:
         self._entries.clear()
+
+
+# --- compiled CasADi functions, on disk -------------------------------------------------------
+
+#: Environment variable: the folder of the compiled functions (default: ``wecs-ocp/codegen`` in
+#: the user's cache folder, ``$XDG_CACHE_HOME`` or ``~/.cache``).
+CACHE_DIR_ENV = "WECS_OCP_CACHE_DIR"
+#: Flags of the C compiler (``$CC``, default ``cc``); part of the key of every entry.
+COMPILER_FLAGS = ("-O1", "-fPIC", "-shared")
+
+
+class CompileFailure(WecsError):
+    """CasADi's generated C code could not be compiled or loaded (no compiler, a compiler error)."""
+
+
+class CompilerWarning(UserWarning):
+    """A function runs interpreted because compiling it failed (the message says why)."""
+
+
+def cache_dir() -> Path:
+    """The folder of the compiled functions (:data:`CACHE_DIR_ENV` overrides it)."""
+    given = os.environ.get(CACHE_DIR_ENV)
+    if given:
+        return Path(given).expanduser()
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "wecs-ocp" / "codegen"
+
+
+def _compiler() -> str:
+    cc = os.environ.get("CC") or "cc"
+    path = shutil.which(cc)
+    if path is None:
+        raise CompileFailure(f"no C compiler: '{cc}' (from $CC or the default 'cc') is not on the PATH")
+    return path
+
+
+def codegen_key(functions: Sequence[ca.Function], compiler: str, flags: Sequence[str]) -> str:
+    """The content hash of an entry: the serialized functions, CasADi's version, the compiler and its flags."""
+    h = hashlib.sha256()
+    for part in (ca.__version__, compiler, *flags):
+        h.update(part.encode())
+        h.update(b"\0")
+    for f in functions:
+        h.update(f.serialize().encode())
+        h.update(b"\0")
+    return h.hexdigest()
+
+
+def compiled(functions: Sequence[ca.Function]) -> dict[str, ca.Function]:
+    """The ``functions`` compiled into one shared library, by name, each loaded with ``casadi.external``.
+
+    CasADi generates the C code of all of them into one file (a function named ``jac_F`` is the
+    Jacobian that ``casadi.external`` gives ``F``); the library is kept in :func:`cache_dir` under
+    the content hash of :func:`codegen_key`, so a model is compiled once and two models never
+    share an entry. The library is written under a temporary name and renamed into place, so
+    processes compiling the same entry at once each leave a complete file. An entry that cannot
+    be loaded is compiled again.
+
+    Raises
+    ------
+    CompileFailure
+        No C compiler, or it failed (the message holds the end of its output).
+    """
+    cc = _compiler()
+    key = codegen_key(functions, cc, COMPILER_FLAGS)
+    folder = cache_dir()
+    lib = folder / f"wecs_{key[:32]}.so"
+    if lib.exists():
+        try:
+            return {f.name(): ca.external(f.name(), str(lib)) for f in functions}
+        except RuntimeError:   # a truncated or foreign file: built again below
+            lib.unlink(missing_ok=True)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=folder, prefix=".build-") as tmp:
+            stem = f"wecs_{key[:12]}"
+            gen = ca.CodeGenerator(f"{stem}.c", {"with_header": False})
+            for f in functions:
+                gen.add(f)
+            gen.generate(f"{tmp}{os.sep}")
+            out = Path(tmp) / lib.name
+            done = subprocess.run([cc, *COMPILER_FLAGS, str(Path(tmp) / f"{stem}.c"), "-o", str(out), "-lm"],
+                                  capture_output=True, text=True)
+            if done.returncode != 0:
+                tail = " ".join((done.stderr or done.stdout).strip().splitlines()[-3:])[:300]
+                raise CompileFailure(f"the C compiler '{cc}' failed (exit {done.returncode}): {tail}")
+            os.replace(out, lib)
+    except OSError as exc:
+        raise CompileFailure(f"cannot compile into {folder}: {exc}") from None
+    try:
+        return {f.name(): ca.external(f.name(), str(lib)) for f in functions}
+    except RuntimeError as exc:
+        raise CompileFailure(f"the compiled library {lib} cannot be loaded: {str(exc).splitlines()[-1][:200]}") from None

@@ -5,24 +5,72 @@ plant over one sample; both build their integrator here. The inputs are CasADi e
 the time since the start of the integration and of the integrator's parameters, so a caller
 either feeds time functions (``simulate``: the parameter is the start time) or sample values
 (the plant: command and wind at both ends of the sample).
+
+The DAE's residual and its Jacobian run compiled by default: CasADi generates their C code, a C
+compiler builds it once per model (:func:`wecs_ocp.cache.compiled`, a disk cache keyed by content)
+and the integrator calls the library. Where that fails (no compiler), the integrator evaluates
+the CasADi graph itself, after one :class:`~wecs_ocp.cache.CompilerWarning`.
 """
 from __future__ import annotations
 
+import os
+import warnings
 from collections.abc import Callable, Sequence
 
 import casadi as ca
 import numpy as np
 
+from .cache import Cache, CompileFailure, CompilerWarning, compiled
 from .errors import ParameterError
 from .model.assembly import Dae
 
 #: Solvers: "auto" is IDAS when the DAE has algebraic variables, CVODES otherwise.
 SOLVERS = ("auto", "idas", "cvodes")
+#: Environment variable: "0" runs every integrator on the interpreted CasADi graph.
+CODEGEN_ENV = "WECS_OCP_CODEGEN"
+
+_COMPILED: Cache[dict[str, ca.Function] | CompileFailure] = Cache(32)
+
+
+def codegen_default() -> bool:
+    """Whether integrators run compiled when not told (:data:`CODEGEN_ENV` not "0")."""
+    return os.environ.get(CODEGEN_ENV, "1").strip() != "0"
+
+
+def dae_parts(dae: Dae, quadratures: bool) -> list[ca.Function]:
+    """The functions an integrator of ``dae`` evaluates, of (t, x, z, u): ``wecs_res`` -> (ode, alg),
+    its Jacobian ``jac_wecs_res`` (every output by every input, the signature of
+    ``Function.jacobian``) and, with ``quadratures``, ``wecs_quad`` -> the energy quadratures'
+    integrands (:meth:`Dae.simulation_function`; never differentiated)."""
+    t, x, z, u = ca.MX.sym("t"), ca.MX.sym("x", dae.n_x), ca.MX.sym("z", dae.n_z), ca.MX.sym("u", dae.n_u)
+    args, names = [t, x, z, u], ["t", "x", "z", "u"]
+    p = ca.MX(0, 1)
+    res = ca.Function("wecs_res", args, list(dae.function(t, x, z, u, p)), names, ["ode", "alg"])
+    parts = [res, res.jacobian()]
+    if quadratures:
+        parts.append(ca.Function("wecs_quad", args, [dae.simulation_function(t, x, z, u, p)[2]], names, ["quad"]))
+    return parts
+
+
+def _compiled_parts(dae: Dae, quadratures: bool) -> dict[str, ca.Function] | None:
+    """The compiled parts of ``dae`` (once per model and process), or None after a warning."""
+    def build() -> dict[str, ca.Function] | CompileFailure:
+        try:
+            return compiled(dae_parts(dae, quadratures))
+        except CompileFailure as exc:
+            return exc
+    got = _COMPILED.get((dae, quadratures), build)
+    if isinstance(got, CompileFailure):
+        warnings.warn(f"{dae.name}: the DAE runs interpreted (slower): {got} (set {CODEGEN_ENV}=0 to skip compiling)",
+                      CompilerWarning, stacklevel=3)
+        return None
+    return got
 
 
 def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs: Callable[[ca.MX, ca.MX], ca.MX],
                    n_p: int, *, rtol: float, atol: float, max_order: int | None = None, max_step: float = 0.0,
-                   quadratures: bool = False, solver: str = "auto", name: str = "dae") -> ca.Function:
+                   quadratures: bool = False, solver: str = "auto", name: str = "dae",
+                   compiled: bool | None = None) -> ca.Function:
     """A CasADi integrator of ``dae`` from t = 0 to the output times ``grid``.
 
     Parameters
@@ -50,6 +98,10 @@ def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs:
         algebraic initial values (``calc_ic``).
     name : str
         Name of the CasADi function.
+    compiled : bool, optional
+        Evaluate the DAE's residual and Jacobian as compiled C code (:func:`dae_parts`, built once
+        per model); None: :func:`codegen_default`. Falls back to the interpreted graph, with a
+        :class:`~wecs_ocp.cache.CompilerWarning`, when compiling fails.
 
     Returns
     -------
@@ -74,7 +126,12 @@ def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs:
     x, z = ca.MX.sym("x", dae.n_x), ca.MX.sym("z", dae.n_z)
     u = inputs(tau, p)
     spec: dict[str, ca.MX] = {"x": x, "p": p, "t": tau}
-    if quadratures:
+    parts = _compiled_parts(dae, quadratures) if (codegen_default() if compiled is None else compiled) else None
+    if parts is not None:
+        spec["ode"], alg = parts["wecs_res"](tau, x, z, u)
+        if quadratures:
+            spec["quad"] = parts["wecs_quad"](tau, x, z, u)
+    elif quadratures:
         spec["ode"], alg, spec["quad"] = dae.simulation_function(tau, x, z, u, ca.MX(0, 1))
     else:
         spec["ode"], alg = dae.function(tau, x, z, u, ca.MX(0, 1))
