@@ -7,7 +7,7 @@ entry and two equal ones do. Any other object (a built model, a polar with cache
 by identity through a weak reference: its entries go when it is garbage-collected, and a new object
 at the same address never sees them.
 
-The compiled functions (:func:`compiled`) are a cache on disk: CasADi's generated C code of a
+The compiled functions (:func:`compile_functions`) are a cache on disk: CasADi's generated C code of a
 model's functions, compiled once into a shared library named by the content hash of the
 functions, the CasADi version and the compiler.
 """
@@ -186,7 +186,7 @@ def codegen_key(functions: Sequence[ca.Function], compiler: str, flags: Sequence
     return h.hexdigest()
 
 
-def compiled(functions: Sequence[ca.Function]) -> dict[str, ca.Function]:
+def compile_functions(functions: Sequence[ca.Function]) -> dict[str, ca.Function]:
     """The ``functions`` compiled into one shared library, by name, each loaded with ``casadi.external``.
 
     CasADi generates the C code of all of them into one file (a function named ``jac_F`` is the

@@ -7,7 +7,7 @@ either feeds time functions (``simulate``: the parameter is the start time) or s
 (the plant: command and wind at both ends of the sample).
 
 The DAE's residual and its Jacobian run compiled by default: CasADi generates their C code, a C
-compiler builds it once per model (:func:`wecs_ocp.cache.compiled`, a disk cache keyed by content)
+compiler builds it once per model (:func:`wecs_ocp.cache.compile_functions`, a disk cache keyed by content)
 and the integrator calls the library. Where that fails (no compiler), the integrator evaluates
 the CasADi graph itself, after one :class:`~wecs_ocp.cache.CompilerWarning`.
 """
@@ -20,7 +20,7 @@ from collections.abc import Callable, Sequence
 import casadi as ca
 import numpy as np
 
-from .cache import Cache, CompileFailure, CompilerWarning, compiled
+from .cache import Cache, CompileFailure, CompilerWarning, compile_functions
 from .errors import ParameterError
 from .model.assembly import Dae
 
@@ -37,34 +37,38 @@ def codegen_default() -> bool:
     return os.environ.get(CODEGEN_ENV, "1").strip() != "0"
 
 
-def dae_parts(dae: Dae, quadratures: bool) -> list[ca.Function]:
+def dae_parts(dae: Dae) -> list[ca.Function]:
     """The functions an integrator of ``dae`` evaluates, of (t, x, z, u): ``wecs_res`` -> (ode, alg),
     its Jacobian ``jac_wecs_res`` (every output by every input, the signature of
-    ``Function.jacobian``) and, with ``quadratures``, ``wecs_quad`` -> the energy quadratures'
-    integrands (:meth:`Dae.simulation_function`; never differentiated)."""
+    ``Function.jacobian``) and ``wecs_quad`` -> the energy quadratures' integrands
+    (:meth:`Dae.simulation_function`; not differentiated, which SUNDIALS does not need)."""
     t, x, z, u = ca.MX.sym("t"), ca.MX.sym("x", dae.n_x), ca.MX.sym("z", dae.n_z), ca.MX.sym("u", dae.n_u)
     args, names = [t, x, z, u], ["t", "x", "z", "u"]
     p = ca.MX(0, 1)
     res = ca.Function("wecs_res", args, list(dae.function(t, x, z, u, p)), names, ["ode", "alg"])
-    parts = [res, res.jacobian()]
-    if quadratures:
-        parts.append(ca.Function("wecs_quad", args, [dae.simulation_function(t, x, z, u, p)[2]], names, ["quad"]))
-    return parts
+    quad = ca.Function("wecs_quad", args, [dae.simulation_function(t, x, z, u, p)[2]], names, ["quad"])
+    return [res, res.jacobian(), quad]
 
 
-def _compiled_parts(dae: Dae, quadratures: bool) -> dict[str, ca.Function] | None:
-    """The compiled parts of ``dae`` (once per model and process), or None after a warning."""
+def runs_compiled(dae: Dae, compiled: bool | None) -> bool:
+    """Whether :func:`dae_integrator` with these arguments evaluates compiled code (compiles it if needed)."""
+    return _compiled_parts(dae, compiled) is not None
+
+
+def _compiled_parts(dae: Dae, compiled: bool | None) -> dict[str, ca.Function] | None:
+    """The compiled parts of ``dae`` (once per model and process), or None: not asked for, or
+    compiling failed (then after a warning)."""
+    if not (codegen_default() if compiled is None else compiled):
+        return None
     def build() -> dict[str, ca.Function] | CompileFailure:
         try:
-            return compiled(dae_parts(dae, quadratures))
+            return compile_functions(dae_parts(dae))
         except CompileFailure as exc:
+            warnings.warn(f"{dae.name}: the DAE runs interpreted (slower): {exc} (set {CODEGEN_ENV}=0 to skip "
+                          "compiling)", CompilerWarning, stacklevel=4)
             return exc
-    got = _COMPILED.get((dae, quadratures), build)
-    if isinstance(got, CompileFailure):
-        warnings.warn(f"{dae.name}: the DAE runs interpreted (slower): {got} (set {CODEGEN_ENV}=0 to skip compiling)",
-                      CompilerWarning, stacklevel=3)
-        return None
-    return got
+    got = _COMPILED.get(dae, build)
+    return None if isinstance(got, CompileFailure) else got
 
 
 def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs: Callable[[ca.MX, ca.MX], ca.MX],
@@ -126,7 +130,7 @@ def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs:
     x, z = ca.MX.sym("x", dae.n_x), ca.MX.sym("z", dae.n_z)
     u = inputs(tau, p)
     spec: dict[str, ca.MX] = {"x": x, "p": p, "t": tau}
-    parts = _compiled_parts(dae, quadratures) if (codegen_default() if compiled is None else compiled) else None
+    parts = _compiled_parts(dae, compiled)
     if parts is not None:
         spec["ode"], alg = parts["wecs_res"](tau, x, z, u)
         if quadratures:

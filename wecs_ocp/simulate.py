@@ -25,24 +25,33 @@ import numpy as np
 
 from .errors import Interrupted, ParameterError, SimulationError, is_interrupt, sigint_received
 from .guards import check_finite
-from .integrator import dae_integrator
+from .integrator import dae_integrator, runs_compiled
 from .model.assembly import Dae
 from .results import TimeSeries
 from .wind import WindSeries
 
 InputSpec = float | WindSeries | ca.Function
 _BLOCK = 20_000   # output times evaluated at once when the results are collected
+#: IDAS's counters summed over the chunks into the results' metadata: steps, evaluations of the
+#: residual (the quadratures' integrands too, a separate evaluation) and of its Jacobian, and
+#: the wall time spent in them (s).
+_STATS = {"nsteps": "integrator_steps", "n_call_daeF": "residual_evaluations", "n_call_quadF": "quadrature_evaluations",
+          "n_call_jacF": "jacobian_evaluations", "t_wall_daeF": "residual_time_s", "t_wall_quadF": "quadrature_time_s",
+          "t_wall_jacF": "jacobian_time_s"}
 
 
 @dataclass(frozen=True)
 class SimulationOptions:
     """IDAS settings: rtol, atol (relative and absolute tolerances), max_step (s, 0 = free),
-    chunks (pieces of the run, for progress and partial results)."""
+    chunks (pieces of the run, for progress and partial results), compiled (the DAE's residual
+    and Jacobian as compiled C code; None: unless ``WECS_OCP_CODEGEN=0``, see
+    :func:`wecs_ocp.integrator.dae_integrator`)."""
 
     rtol: float = 1e-6
     atol: float = 1e-6
     max_step: float = 0.0
     chunks: int = 10
+    compiled: bool | None = None
 
 
 @dataclass(frozen=True)
@@ -193,8 +202,13 @@ def simulate(dae: Dae, t_end: float, x0: np.ndarray, inputs: Mapping[str, InputS
         if steps not in integrators:
             integrators[steps] = dae_integrator(dae, dt * np.arange(1, steps + 1), lambda tau, p: u_of_t(p[0] + tau, p[1:]),
                                                 1 + len(held), rtol=opts.rtol, atol=opts.atol, max_step=opts.max_step,
-                                                quadratures=True, solver="idas", name="sim")
+                                                quadratures=True, solver="idas", name="sim", compiled=opts.compiled)
         return integrators[steps]
+    stats = dict.fromkeys(_STATS, 0.0)
+
+    def info() -> dict[str, object]:
+        return {"compiled": runs_compiled(dae, opts.compiled),
+                **{name: int(stats[key]) if key.startswith("n") else stats[key] for key, name in _STATS.items()}}
     out_fn = dae.report_function
 
     rows_x, rows_z, rows_h, times, quads = [x0], [z0], [hk], [grid[0]], [np.zeros(3)]
@@ -203,7 +217,8 @@ def simulate(dae: Dae, t_end: float, x0: np.ndarray, inputs: Mapping[str, InputS
     wall = time.perf_counter()
 
     def partial() -> TimeSeries:
-        return _collect(dae, out_fn, u_of_t, times, rows_x, rows_z, rows_h, quads, wall, complete=False, outputs=outputs)
+        return _collect(dae, out_fn, u_of_t, times, rows_x, rows_z, rows_h, quads, wall, complete=False, outputs=outputs,
+                        extra=info())
     while k < n_out:
         if sigint_received():   # a Ctrl-C that a solver before the run took for a failure
             raise Interrupted(f"interrupted at t = {times[-1]:.4g} s", partial=partial(), time=times[-1])
@@ -223,6 +238,9 @@ def simulate(dae: Dae, t_end: float, x0: np.ndarray, inputs: Mapping[str, InputS
                 f"fastest-changing state at t = {tk:.4g} s: {worst}. Hint: check the parameters for non-physical "
                 "values, shorten the step (--dt) or tighten the tolerances. The results up to t = "
                 f"{times[-1]:.4g} s are kept.", partial=partial()) from None
+        got = integrator(steps).stats()
+        for key in _STATS:
+            stats[key] += got.get(key, 0.0)
         xs = np.array(res["xf"]).reshape(dae.n_x, steps)
         zs = np.array(res["zf"]).reshape(dae.n_z, steps)
         qs = np.array(res["qf"]).reshape(3, steps)
@@ -242,7 +260,8 @@ def simulate(dae: Dae, t_end: float, x0: np.ndarray, inputs: Mapping[str, InputS
         k += steps
         if progress is not None:
             progress(float(grid[k]), float(t_end))
-    return _collect(dae, out_fn, u_of_t, times, rows_x, rows_z, rows_h, quads, wall, complete=True, outputs=outputs)
+    return _collect(dae, out_fn, u_of_t, times, rows_x, rows_z, rows_h, quads, wall, complete=True, outputs=outputs,
+                    extra=info())
 
 
 class _BoundCheck:
@@ -288,7 +307,7 @@ def _worst_state(dae: Dae, x: np.ndarray, z: np.ndarray, u: ca.DM) -> str:
 
 def _collect(dae: Dae, out_fn: ca.Function, u_of_t: ca.Function, times: list[float],
              rows_x: list[np.ndarray], rows_z: list[np.ndarray], rows_h: list[np.ndarray], quads: list[np.ndarray],
-             wall: float, complete: bool, outputs: Collection[str] | None) -> TimeSeries:
+             wall: float, complete: bool, outputs: Collection[str] | None, extra: Mapping[str, object]) -> TimeSeries:
     t = np.array(times)
     n = len(t)
     X, Z, Q = np.array(rows_x), np.array(rows_z).reshape(n, dae.n_z), np.array(quads)
@@ -307,7 +326,7 @@ def _collect(dae: Dae, out_fn: ca.Function, u_of_t: ca.Function, times: list[flo
     units = [s.unit for s in dae.states] + [s.unit for s in dae.algebraics] + [dae.outputs[i].unit for i in keep]
     units += [s.unit for s in dae.inputs] + ["J"] * 4
     data = np.hstack([X, Z, Y.T, U, E.reshape(-1, 1), Q])
-    meta = {"model": dae.name, "complete": complete, "wall_time_s": time.perf_counter() - wall,
+    meta = {"model": dae.name, "complete": complete, "wall_time_s": time.perf_counter() - wall, **extra,
             **{k: v for k, v in dae.meta.items() if isinstance(v, str | int | float | bool)}}
     return TimeSeries(t, tuple(names), tuple(units), data, meta)
 
