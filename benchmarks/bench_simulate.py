@@ -1,17 +1,21 @@
-"""Benchmark: the paper's 100 s constant-wind case for each preset, and IDAS against scipy.
+"""Benchmark: simulation speed, each way measured against the interpreted CasADi graph in the same run.
 
     python benchmarks/bench_simulate.py [--quick]
 
-For each preset: wall time of the IDAS run (the inflow angles as algebraic variables, the
-simulation form) and its real-time factor. The ``paper`` preset (abc generator) is timed over a
-shorter window and scaled, since its 50 Hz waves make it slower than real time.
+1. The paper's constant-wind case (5 m/s, ramp to 13 m/s over 10-50 s) for the ``dq`` preset
+   (100 s) and the ``paper`` preset (abc generator; 2 s, 0.5 s with --quick, from the start of the
+   run), interpreted and compiled (the DAE's residual and Jacobian as C code; the compile, once per
+   model, is timed apart and left out of the run's time). For each: wall time, real-time factor,
+   IDAS steps per simulated second, evaluations of the residual (with the quadratures') and of the
+   Jacobian, what one of each costs and their share of the wall time (IDAS's own counters).
+2. The integrator's settings on the compiled ``paper`` model at the 13 m/s trim (wind +-10 % at
+   1 rad/s; 0.2 s): BDF order limited to 2 or 3, the sparse QR and the dense LU against the
+   sparse LU ("csparse"), with the largest difference from the default run on each state's scale.
+3. Peer: scipy's solve_ivp (BDF, with the same exact CasADi Jacobian) on the ODE form of the dq
+   model against IDAS on the same ODE, the same tolerances (rtol = atol = 1e-6) and the same output
+   grid; the accuracy of both against an IDAS reference at 1e-9.
 
-Peer: scipy's solve_ivp (BDF, with the same exact CasADi Jacobian) on the ODE form of the dq
-model (BEM solved inside its blocks: solve_ivp has no algebraic variables), against IDAS on the
-same ODE, the same tolerances (rtol = atol = 1e-6) and the same output grid; the accuracy of
-both is measured against an IDAS reference at 1e-9.
-
-Targets (2 cores): paper >= 20x real time, dq >= 100x, IDAS >= 3x faster than solve_ivp.
+Targets (2 cores): paper >= 20x real time, dq >= 200x, IDAS >= 3x faster than solve_ivp.
 """
 from __future__ import annotations
 
@@ -23,21 +27,64 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from wecs_ocp import load_turbine, wind
-from wecs_ocp.linear.trim import steady_state
-from wecs_ocp.model.turbine import build_model
-from wecs_ocp.scenarios import run, scenario_wind, summary
+from wecs_ocp.integrator import dae_integrator, runs_compiled
+from wecs_ocp.linear.surface import preset_model
+from wecs_ocp.linear.trim import operating_point, steady_state
+from wecs_ocp.model.turbine import build_model, with_options
+from wecs_ocp.scenarios import run, scenario_wind
+from wecs_ocp.simulate import SimulationOptions
+
+TARGETS = {"paper": 20.0, "dq": 200.0}
 
 
 def preset_timings(quick: bool) -> list[dict]:
     turbine = load_turbine()
     rows = []
-    for preset, t_end in (("reduced", 100.0), ("dq", 100.0), ("paper", 0.5 if quick else 2.0)):
-        r = run(turbine, scenario_wind("paper-constant", turbine), preset=preset, t_end=t_end,
-                dt=0.002 if preset == "paper" else 0.01)
-        s = summary(r)
-        rows.append({"name": f"paper-constant, preset {preset} ({t_end:g} s)", "value": s["wall_time_s"],
-                     "unit": "s", "realtime_factor": s["realtime_factor"],
-                     "target": {"paper": 20.0, "dq": 100.0}.get(preset)})
+    for preset, t_end in (("dq", 100.0), ("paper", 0.5 if quick else 2.0)):
+        model = preset_model(turbine, preset)
+        start = time.perf_counter()
+        runs_compiled(with_options(model, aero="algebraic").dae, True)   # the compile (or the cache's load)
+        compile_s = time.perf_counter() - start
+        for compiled in (False, True):
+            r = run(turbine, scenario_wind("paper-constant", turbine), model=model, t_end=t_end,
+                    dt=0.002 if preset == "paper" else 0.01, options=SimulationOptions(compiled=compiled))
+            m = r.series.meta
+            evals = m["residual_evaluations"] + m["quadrature_evaluations"]
+            in_functions = m["residual_time_s"] + m["quadrature_time_s"] + m["jacobian_time_s"]
+            rows.append({"name": f"paper-constant, preset {preset} ({t_end:g} s), {'compiled' if compiled else 'interpreted'}",
+                         "preset": preset, "compiled": compiled, "value": r.wall_time, "unit": "s",
+                         "realtime_factor": t_end / r.wall_time, "target": TARGETS[preset],
+                         "compile_s": compile_s if compiled else None,
+                         "steps_per_s": m["integrator_steps"] / t_end, "residuals_per_s": evals / t_end,
+                         "jacobians_per_s": m["jacobian_evaluations"] / t_end,
+                         "residual_us": 1e6 * (m["residual_time_s"] + m["quadrature_time_s"]) / max(evals, 1),
+                         "jacobian_us": 1e6 * m["jacobian_time_s"] / max(m["jacobian_evaluations"], 1),
+                         "share": in_functions / r.wall_time})
+    return rows
+
+
+def integrator_settings(t_end: float) -> list[dict]:
+    """The compiled paper model under each IDAS setting, one integrator call over ``t_end``."""
+    model = build_model(load_turbine(), "paper")
+    op = operating_point(model, 13.0)
+    dae = with_options(model, aero="algebraic").dae
+    z0 = np.array(dae.algebraic_guess(0.0, op.x, np.zeros(dae.n_z), op.u, [])).ravel()
+    gust = ca.DM([1.0 if n == "wind" else 0.0 for n in dae.input_names])
+    grid = np.linspace(t_end / 10, t_end, 10)
+    rows, ref = [], None
+    for label, kw in (("interpreted", {"compiled": False}), ("compiled", {}), ("compiled, BDF order <= 2", {"max_order": 2}),
+                      ("compiled, BDF order <= 3", {"max_order": 3}), ("compiled, sparse QR", {"linear_solver": "qr"}),
+                      ("compiled, dense LU", {"linear_solver": "lapacklu"})):
+        F = dae_integrator(dae, grid, lambda tau, p: ca.DM(op.u) * (1 + 0.1 * ca.sin(tau) * gust), 0, rtol=1e-6,
+                           atol=1e-6, quadratures=True, solver="idas", **kw)
+        start = time.perf_counter()
+        xf = np.array(F(x0=op.x, z0=z0, p=[])["xf"])
+        wall = time.perf_counter() - start
+        st = F.stats()
+        ref = xf if ref is None else ref
+        scale = np.max(np.abs(ref), axis=1, keepdims=True) + 1e-6
+        rows.append({"name": label, "value": wall, "unit": "s", "steps": st["nsteps"], "jacobians": st["n_call_jacF"],
+                     "order": st["qlast"], "max_diff": float(np.max(np.abs(xf - ref) / scale))})
     return rows
 
 
@@ -80,11 +127,26 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="shorter runs")
     args = ap.parse_args()
-    for row in preset_timings(args.quick):
-        target = f", target >= {row['target']:g}x" if row["target"] else ""
-        print(f"{row['name']:<44} wall {row['value']:8.2f} s   {row['realtime_factor']:7.1f}x real time{target}")
+    rows = preset_timings(args.quick)
+    for row in rows:
+        compile_note = f"; compile {row['compile_s']:.1f} s once" if row["compile_s"] is not None else ""
+        print(f"{row['name']:<48} wall {row['value']:7.2f} s  {row['realtime_factor']:7.2f}x real time "
+              f"(target {row['target']:g}x){compile_note}\n"
+              f"{'':<48} per simulated s: {row['steps_per_s']:8.0f} steps, {row['residuals_per_s']:8.0f} residuals "
+              f"({row['residual_us']:.0f} us each), {row['jacobians_per_s']:6.0f} Jacobians ({row['jacobian_us']:.0f} us "
+              f"each); {100 * row['share']:.0f} % of the wall time in them")
+    for preset in ("dq", "paper"):
+        a, b = (next(r for r in rows if r["preset"] == preset and r["compiled"] is c) for c in (False, True))
+        print(f"preset {preset}: compiled over interpreted, wall time ratio {a['value'] / b['value']:.2f}; "
+              f"residual {a['residual_us'] / b['residual_us']:.1f}x, Jacobian {a['jacobian_us'] / b['jacobian_us']:.1f}x")
+    settings = integrator_settings(0.1 if args.quick else 0.2)
+    base = next(r for r in settings if r["name"] == "compiled")
+    for row in settings:
+        print(f"paper at the 13 m/s trim, {row['name']:<28} wall {row['value']:6.2f} s, ratio to compiled "
+              f"{base['value'] / row['value']:5.2f}; {row['steps']} steps, {row['jacobians']} Jacobians, last order "
+              f"{row['order']}; max difference {row['max_diff']:.1e} of each state's range")
     c = ivp_comparison(10.0 if args.quick else 30.0)
-    print(f"{c['name']:<44} IDAS {c['value']:.2f} s, solve_ivp {c['peer_value']:.2f} s, ratio {c['ratio']:.1f} "
+    print(f"{c['name']:<48} IDAS {c['value']:.2f} s, solve_ivp {c['peer_value']:.2f} s, ratio {c['ratio']:.1f} "
           f"(target >= 3); max relative error vs IDAS 1e-9: IDAS {c['max_rel_error']['idas']:.1e}, "
           f"solve_ivp {c['max_rel_error']['solve_ivp']:.1e}")
 

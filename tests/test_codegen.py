@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from wecs_ocp.cache import CACHE_DIR_ENV, COMPILER_FLAGS, CompileFailure, CompilerWarning, codegen_key, compile_functions
-from wecs_ocp.integrator import CODEGEN_ENV, dae_integrator, dae_parts
+from wecs_ocp.integrator import CODEGEN_ENV, DIFFERENTIATED, dae_integrator, dae_parts
 from wecs_ocp.linear.bench import dq_to_abc, steady_state
 from wecs_ocp.model.assembly import Link, assemble
 from wecs_ocp.model.component import Signal
@@ -86,20 +86,20 @@ def test_the_key_follows_the_model(turbine, cache):
 
 def test_an_entry_is_built_once_and_rebuilt_when_corrupt(turbine, cache):
     parts = dae_parts(rigid_rotor(turbine))
-    first = compile_functions(parts)
+    first = compile_functions(parts, DIFFERENTIATED)
     libs = sorted(cache.glob("wecs_*.so"))
     stamp = {p: p.stat().st_mtime_ns for p in libs}
-    again = compile_functions(parts)
+    again = compile_functions(parts, DIFFERENTIATED)
     assert sorted(cache.glob("wecs_*.so")) == libs and all(p.stat().st_mtime_ns == stamp[p] for p in libs)
     x = [0.0, 1.3, [], [2.0e5, 0.0]]
     assert float(again["wecs_res"](*x)[0]) == float(first["wecs_res"](*x)[0])
     # an entry not loaded yet in this process (another model), found truncated: compiled again
     other = dataclasses.replace(turbine, hub=dataclasses.replace(turbine.hub, damping=3 * turbine.hub.damping))
     parts = dae_parts(rigid_rotor(other))
-    key = codegen_key(parts, shutil.which("cc"), COMPILER_FLAGS)
+    key = codegen_key(parts, shutil.which("cc"), (*COMPILER_FLAGS, "jac:", *DIFFERENTIATED))
     lib = cache / f"wecs_{key[:32]}.so"
     lib.write_bytes(b"not a shared library")
-    rebuilt = compile_functions(parts)
+    rebuilt = compile_functions(parts, DIFFERENTIATED)
     assert lib.stat().st_size > 1000
     D = 3 * turbine.hub.damping
     assert float(rebuilt["wecs_res"](*x)[0]) == pytest.approx((2.0e5 - D * 1.3) / rigid_rotor_inertia(turbine), rel=1e-12)
@@ -109,7 +109,7 @@ def test_no_compiler_falls_back_with_a_warning(turbine, cache, monkeypatch):
     monkeypatch.setenv("CC", "no-such-compiler-wecs")
     rotor = rigid_rotor(turbine)
     with pytest.raises(CompileFailure, match="no C compiler: 'no-such-compiler-wecs'"):
-        compile_functions(dae_parts(rotor))
+        compile_functions(dae_parts(rotor), DIFFERENTIATED)
     with pytest.warns(CompilerWarning, match="runs interpreted") as caught:
         F = dae_integrator(rotor, [10.0], lambda tau, p: ca.vertcat(1.0e5, 0.0), 0, rtol=1e-8, atol=1e-8, compiled=True)
     assert len(caught) == 1
@@ -124,7 +124,7 @@ def test_no_compiler_falls_back_with_a_warning(turbine, cache, monkeypatch):
 def test_a_failing_compiler_is_reported(turbine, cache, monkeypatch):
     monkeypatch.setenv("CC", "false")
     with pytest.raises(CompileFailure, match="the C compiler .* failed"):
-        compile_functions(dae_parts(rigid_rotor(turbine)))
+        compile_functions(dae_parts(rigid_rotor(turbine)), DIFFERENTIATED)
 
 
 def test_the_environment_switches_compiling_off(turbine, cache, monkeypatch):

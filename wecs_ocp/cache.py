@@ -21,7 +21,7 @@ import subprocess
 import tempfile
 import weakref
 from collections import OrderedDict
-from collections.abc import Callable, Hashable, Sequence
+from collections.abc import Callable, Collection, Hashable, Sequence
 from pathlib import Path
 from typing import Generic, TypeVar
 
@@ -186,15 +186,17 @@ def codegen_key(functions: Sequence[ca.Function], compiler: str, flags: Sequence
     return h.hexdigest()
 
 
-def compile_functions(functions: Sequence[ca.Function]) -> dict[str, ca.Function]:
+def compile_functions(functions: Sequence[ca.Function], differentiate: Collection[str] = ()) -> dict[str, ca.Function]:
     """The ``functions`` compiled into one shared library, by name, each loaded with ``casadi.external``.
 
-    CasADi generates the C code of all of them into one file (a function named ``jac_F`` is the
-    Jacobian that ``casadi.external`` gives ``F``); the library is kept in :func:`cache_dir` under
-    the content hash of :func:`codegen_key`, so a model is compiled once and two models never
-    share an entry. The library is written under a temporary name and renamed into place, so
-    processes compiling the same entry at once each leave a complete file. An entry that cannot
-    be loaded is compiled again.
+    CasADi generates the C code of all of them into one file, with the Jacobian
+    (``Function.jacobian``, named ``jac_F``: the one ``casadi.external`` gives ``F``) of those
+    named in ``differentiate``; the library is kept in :func:`cache_dir` under the content hash
+    of :func:`codegen_key` (the Jacobians follow from the functions and CasADi's version, so they
+    are built only on a miss), so a model is compiled once and two models never share an entry.
+    The library is written under a temporary name and renamed into place, so processes compiling
+    the same entry at once each leave a complete file. An entry that cannot be loaded is compiled
+    again.
 
     Raises
     ------
@@ -202,7 +204,7 @@ def compile_functions(functions: Sequence[ca.Function]) -> dict[str, ca.Function
         No C compiler, or it failed (the message holds the end of its output).
     """
     cc = _compiler()
-    key = codegen_key(functions, cc, COMPILER_FLAGS)
+    key = codegen_key(functions, cc, (*COMPILER_FLAGS, "jac:", *sorted(differentiate)))
     folder = cache_dir()
     lib = folder / f"wecs_{key[:32]}.so"
     if lib.exists():
@@ -217,6 +219,8 @@ def compile_functions(functions: Sequence[ca.Function]) -> dict[str, ca.Function
             gen = ca.CodeGenerator(f"{stem}.c", {"with_header": False})
             for f in functions:
                 gen.add(f)
+                if f.name() in differentiate:
+                    gen.add(f.jacobian())
             gen.generate(f"{tmp}{os.sep}")
             out = Path(tmp) / lib.name
             done = subprocess.run([cc, *COMPILER_FLAGS, str(Path(tmp) / f"{stem}.c"), "-o", str(out), "-lm"],

@@ -29,6 +29,9 @@ SOLVERS = ("auto", "idas", "cvodes")
 #: Environment variable: "0" runs every integrator on the interpreted CasADi graph.
 CODEGEN_ENV = "WECS_OCP_CODEGEN"
 
+#: The compiled functions of :func:`dae_parts` that carry their Jacobian (IDAS's Newton matrix).
+DIFFERENTIATED = ("wecs_res",)
+
 _COMPILED: Cache[dict[str, ca.Function] | CompileFailure] = Cache(32)
 
 
@@ -39,15 +42,15 @@ def codegen_default() -> bool:
 
 def dae_parts(dae: Dae) -> list[ca.Function]:
     """The functions an integrator of ``dae`` evaluates, of (t, x, z, u): ``wecs_res`` -> (ode, alg),
-    its Jacobian ``jac_wecs_res`` (every output by every input, the signature of
-    ``Function.jacobian``) and ``wecs_quad`` -> the energy quadratures' integrands
-    (:meth:`Dae.simulation_function`; not differentiated, which SUNDIALS does not need)."""
+    compiled with its Jacobian (:data:`DIFFERENTIATED`), and ``wecs_quad`` -> the energy
+    quadratures' integrands (:meth:`Dae.simulation_function`; not differentiated, which SUNDIALS
+    does not need)."""
     t, x, z, u = ca.MX.sym("t"), ca.MX.sym("x", dae.n_x), ca.MX.sym("z", dae.n_z), ca.MX.sym("u", dae.n_u)
     args, names = [t, x, z, u], ["t", "x", "z", "u"]
     p = ca.MX(0, 1)
     res = ca.Function("wecs_res", args, list(dae.function(t, x, z, u, p)), names, ["ode", "alg"])
     quad = ca.Function("wecs_quad", args, [dae.simulation_function(t, x, z, u, p)[2]], names, ["quad"])
-    return [res, res.jacobian(), quad]
+    return [res, quad]
 
 
 def runs_compiled(dae: Dae, compiled: bool | None) -> bool:
@@ -62,7 +65,7 @@ def _compiled_parts(dae: Dae, compiled: bool | None) -> dict[str, ca.Function] |
         return None
     def build() -> dict[str, ca.Function] | CompileFailure:
         try:
-            return compile_functions(dae_parts(dae))
+            return compile_functions(dae_parts(dae), DIFFERENTIATED)
         except CompileFailure as exc:
             warnings.warn(f"{dae.name}: the DAE runs interpreted (slower): {exc} (set {CODEGEN_ENV}=0 to skip "
                           "compiling)", CompilerWarning, stacklevel=4)
@@ -74,7 +77,7 @@ def _compiled_parts(dae: Dae, compiled: bool | None) -> dict[str, ca.Function] |
 def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs: Callable[[ca.MX, ca.MX], ca.MX],
                    n_p: int, *, rtol: float, atol: float, max_order: int | None = None, max_step: float = 0.0,
                    quadratures: bool = False, solver: str = "auto", name: str = "dae",
-                   compiled: bool | None = None) -> ca.Function:
+                   compiled: bool | None = None, linear_solver: str = "csparse") -> ca.Function:
     """A CasADi integrator of ``dae`` from t = 0 to the output times ``grid``.
 
     Parameters
@@ -106,6 +109,9 @@ def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs:
         Evaluate the DAE's residual and Jacobian as compiled C code (:func:`dae_parts`, built once
         per model); None: :func:`codegen_default`. Falls back to the interpreted graph, with a
         :class:`~wecs_ocp.cache.CompilerWarning`, when compiling fails.
+    linear_solver : str
+        CasADi's linear solver of the Newton matrix (SUNDIALS' ``linear_solver`` option; the
+        default "csparse" is a sparse direct LU, "qr" a sparse QR, "lapacklu" a dense LU).
 
     Returns
     -------
@@ -115,11 +121,13 @@ def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs:
     Raises
     ------
     ParameterError
-        Unknown solver, CVODES for a DAE with algebraic variables, or a grid that is not positive and increasing.
+        Unknown solver or linear solver, CVODES for a DAE with algebraic variables, or a grid that is not positive and increasing.
     """
     times = np.atleast_1d(np.asarray(grid, dtype=float))
     if solver not in SOLVERS:
         raise ParameterError(f"dae_integrator: solver '{solver}' is not known; expected one of {', '.join(SOLVERS)}")
+    if not ca.has_linsol(linear_solver):
+        raise ParameterError(f"dae_integrator: CasADi has no linear solver '{linear_solver}' (e.g. csparse, qr, lapacklu)")
     if solver == "cvodes" and dae.n_z:
         raise ParameterError(f"dae_integrator: {dae.name} has {dae.n_z} algebraic variables; CVODES integrates "
                              "ODEs only: use solver='idas' or 'auto'")
@@ -141,7 +149,7 @@ def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs:
         spec["ode"], alg = dae.function(tau, x, z, u, ca.MX(0, 1))
     if idas:
         spec.update(z=z, alg=alg)
-    opts: dict[str, object] = {"abstol": atol, "reltol": rtol}
+    opts: dict[str, object] = {"abstol": atol, "reltol": rtol, "linear_solver": linear_solver}
     if max_order is not None:
         opts["max_order"] = max_order
     if max_step > 0:
