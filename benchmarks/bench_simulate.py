@@ -52,14 +52,14 @@ def preset_timings(quick: bool) -> list[dict]:
             evals = m["residual_evaluations"] + m["quadrature_evaluations"]
             in_functions = m["residual_time_s"] + m["quadrature_time_s"] + m["jacobian_time_s"]
             rows.append({"name": f"paper-constant, preset {preset} ({t_end:g} s), {'compiled' if compiled else 'interpreted'}",
-                         "preset": preset, "compiled": compiled, "value": r.wall_time, "unit": "s",
-                         "realtime_factor": t_end / r.wall_time, "target": TARGETS[preset],
+                         "preset": preset, "compiled": compiled, "value": r.wall_time_s, "unit": "s",
+                         "realtime_factor": t_end / r.wall_time_s, "target": TARGETS[preset],
                          "compile_s": compile_s if compiled else None,
                          "steps_per_s": m["integrator_steps"] / t_end, "residuals_per_s": evals / t_end,
                          "jacobians_per_s": m["jacobian_evaluations"] / t_end,
                          "residual_us": 1e6 * (m["residual_time_s"] + m["quadrature_time_s"]) / max(evals, 1),
                          "jacobian_us": 1e6 * m["jacobian_time_s"] / max(m["jacobian_evaluations"], 1),
-                         "share": in_functions / r.wall_time})
+                         "share": in_functions / r.wall_time_s})
     return rows
 
 

@@ -41,26 +41,29 @@ def codegen_default() -> bool:
 
 
 def dae_parts(dae: Dae) -> list[ca.Function]:
-    """The functions an integrator of ``dae`` evaluates, of (t, x, z, u): ``wecs_res`` -> (ode, alg),
-    compiled with its Jacobian (:data:`DIFFERENTIATED`), and ``wecs_quad`` -> the energy
-    quadratures' integrands (:meth:`Dae.simulation_function`; not differentiated, which SUNDIALS
-    does not need)."""
+    """The functions a simulation of ``dae`` evaluates, of (t, x, z, u): ``wecs_res`` -> (ode, alg),
+    compiled with its Jacobian (:data:`DIFFERENTIATED`), ``wecs_quad`` -> the energy quadratures'
+    integrands (:meth:`Dae.simulation_function`; not differentiated, which SUNDIALS does not
+    need) and ``wecs_report`` -> (y, energy), the outputs and the stored energy of the results
+    (:meth:`Dae.report_function`)."""
     t, x, z, u = ca.MX.sym("t"), ca.MX.sym("x", dae.n_x), ca.MX.sym("z", dae.n_z), ca.MX.sym("u", dae.n_u)
     args, names = [t, x, z, u], ["t", "x", "z", "u"]
     p = ca.MX(0, 1)
     res = ca.Function("wecs_res", args, list(dae.function(t, x, z, u, p)), names, ["ode", "alg"])
     quad = ca.Function("wecs_quad", args, [dae.simulation_function(t, x, z, u, p)[2]], names, ["quad"])
-    return [res, quad]
+    report = ca.Function("wecs_report", args, list(dae.report_function(t, x, z, u, p)), names, ["y", "energy"])
+    return [res, quad, report]
 
 
 def runs_compiled(dae: Dae, compiled: bool | None) -> bool:
     """Whether :func:`dae_integrator` with these arguments evaluates compiled code (compiles it if needed)."""
-    return _compiled_parts(dae, compiled) is not None
+    return compiled_parts(dae, compiled) is not None
 
 
-def _compiled_parts(dae: Dae, compiled: bool | None) -> dict[str, ca.Function] | None:
-    """The compiled parts of ``dae`` (once per model and process), or None: not asked for, or
-    compiling failed (then after a warning)."""
+def compiled_parts(dae: Dae, compiled: bool | None) -> dict[str, ca.Function] | None:
+    """The compiled :func:`dae_parts` of ``dae`` by name (built once per model, loaded once per
+    process), or None: not asked for (``compiled`` False, or None and :func:`codegen_default`
+    False), or compiling failed (then after one :class:`~wecs_ocp.cache.CompilerWarning`)."""
     if not (codegen_default() if compiled is None else compiled):
         return None
     def build() -> dict[str, ca.Function] | CompileFailure:
@@ -138,7 +141,7 @@ def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs:
     x, z = ca.MX.sym("x", dae.n_x), ca.MX.sym("z", dae.n_z)
     u = inputs(tau, p)
     spec: dict[str, ca.MX] = {"x": x, "p": p, "t": tau}
-    parts = _compiled_parts(dae, compiled)
+    parts = compiled_parts(dae, compiled)
     if parts is not None:
         spec["ode"], alg = parts["wecs_res"](tau, x, z, u)
         if quadratures:

@@ -25,13 +25,13 @@ import numpy as np
 
 from .errors import Interrupted, ParameterError, SimulationError, is_interrupt, sigint_received
 from .guards import check_finite
-from .integrator import dae_integrator, runs_compiled
+from .integrator import compiled_parts, dae_integrator
 from .model.assembly import Dae
 from .results import TimeSeries
 from .wind import WindSeries
 
 InputSpec = float | WindSeries | ca.Function
-_BLOCK = 20_000   # output times evaluated at once when the results are collected
+_BLOCK = 1000   # output times evaluated at once when the results are collected (building a map costs more than linear time)
 #: IDAS's counters summed over the chunks into the results' metadata: steps, evaluations of the
 #: residual (the quadratures' integrands too, a separate evaluation) and of its Jacobian, and
 #: the wall time spent in them (s).
@@ -112,10 +112,83 @@ def _input_function(dae: Dae, inputs: Mapping[str, InputSpec], held: tuple[str, 
     return ca.Function("inputs", [t, h], [ca.vertcat(*exprs) if exprs else ca.MX(0, 1)])
 
 
-def _rows_function(dae: Dae, names: list[str]) -> ca.Function:
-    """(t, x, z, u) -> the DAE outputs or states ``names`` (one column per time when mapped)."""
+class _Report:
+    """The inputs, the kept outputs, the bounded quantities and the stored energy at the output
+    times, evaluated a chunk at a time as the run goes (on both cores), so that the bounds and the
+    results read one evaluation; compiled when ``parts`` are."""
+
+    def __init__(self, dae: Dae, u_of_t: ca.Function, n_held: int, keep: list[int], bounded: list[str],
+                 parts: Mapping[str, ca.Function] | None) -> None:
+        t, x, z, h = ca.MX.sym("t"), ca.MX.sym("x", dae.n_x), ca.MX.sym("z", dae.n_z), ca.MX.sym("h", n_held)
+        u = u_of_t(t, h)
+        y, e = parts["wecs_report"](t, x, z, u) if parts is not None else dae.report_function(t, x, z, u, ca.MX(0, 1))
+        rows = []
+        for n in bounded:
+            if n in dae.output_names:
+                rows.append(y[dae.index("y", n)])
+            elif n in dae.state_names:
+                rows.append(x[dae.index("x", n)])
+            else:
+                raise ParameterError(f"{dae.name}: no output or state '{n}' to bound")
+        outs = [u, y[keep] if keep else ca.MX(0, 1), ca.vertcat(*rows) if rows else ca.MX(0, 1), e]
+        self.fn = ca.Function("report", [t, x, z, h], [ca.densify(o) for o in outs])
+        self.sizes = (dae.n_u, len(keep), len(bounded), 1)
+        self.blocks: list[list[np.ndarray]] = [[], [], [], []]   # u, y, bounded, energy; one column per time
+        # per block length, a map built once (a map costs more than linear time) and called through
+        # CasADi's FunctionBuffer on numpy arrays (no conversion of DM to numpy element by element)
+        self._maps: dict[int, tuple[ca.Function, object, Callable[[], None], list[np.ndarray], list[np.ndarray]]] = {}
+
+    def _evaluate(self, t: np.ndarray, X: np.ndarray, Z: np.ndarray, H: np.ndarray) -> list[np.ndarray]:
+        m = len(t)
+        if m not in self._maps:
+            fn = self.fn.map(m, "thread", 2)
+            buf, trigger = fn.buffer()
+            ins = [np.zeros(fn.nnz_in(i)) for i in range(fn.n_in())]
+            outs = [np.zeros(fn.nnz_out(i)) for i in range(fn.n_out())]
+            for i, a in enumerate(ins):
+                buf.set_arg(i, memoryview(a))
+            for i, a in enumerate(outs):
+                buf.set_res(i, memoryview(a))
+            self._maps[m] = (fn, buf, trigger, ins, outs)
+        fn, buf, trigger, ins, outs = self._maps[m]
+        for a, v in zip(ins, (t.reshape(1, -1), X, Z, H), strict=True):
+            a[:] = np.asarray(v, dtype=float).ravel(order="F")
+        trigger()
+        if buf.ret() != 0:   # type: ignore[attr-defined]
+            raise SimulationError(f"the outputs cannot be evaluated between t = {t[0]:.4g} s and t = {t[-1]:.4g} s "
+                                  "(a block of the model failed there)")
+        return [a.reshape(m, size).T.copy() for a, size in zip(outs, self.sizes, strict=True)]
+
+    def add(self, t: np.ndarray, X: np.ndarray, Z: np.ndarray, H: np.ndarray) -> np.ndarray:
+        """Evaluates the times ``t`` (states, algebraic variables, held inputs as columns); returns the bounded rows."""
+        first = len(self.blocks[3])
+        for a in range(0, len(t), _BLOCK):
+            b = min(len(t), a + _BLOCK)
+            for blocks, v in zip(self.blocks, self._evaluate(t[a:b], X[:, a:b], Z[:, a:b], H[:, a:b]), strict=True):
+                blocks.append(v)
+        return np.hstack(self.blocks[2][first:])
+
+    def drop(self, count: int) -> None:
+        """Forgets the last ``count`` times."""
+        while count > 0:
+            last = self.blocks[3][-1].shape[1]
+            for blocks in self.blocks:
+                if last <= count:
+                    blocks.pop()
+                else:
+                    blocks[-1] = blocks[-1][:, :last - count]
+            count -= min(last, count)
+
+    def arrays(self) -> list[np.ndarray]:
+        """u, y, the bounded rows and the energy, one column per time."""
+        return [np.hstack(blocks) for blocks in self.blocks]
+
+
+def _rows_function(dae: Dae, names: list[str], parts: Mapping[str, ca.Function] | None) -> ca.Function:
+    """(t, x, z, u) -> the DAE outputs or states ``names`` (one column per time when mapped); the
+    outputs from the compiled report when ``parts`` are given."""
     t, x, z, u = ca.MX.sym("t"), ca.MX.sym("x", dae.n_x), ca.MX.sym("z", dae.n_z), ca.MX.sym("u", dae.n_u)
-    y = dae.output_function(t, x, z, u, ca.MX(0, 1))
+    y = parts["wecs_report"](t, x, z, u)[0] if parts is not None else dae.output_function(t, x, z, u, ca.MX(0, 1))
     rows = []
     for n in names:
         if n in dae.output_names:
@@ -181,19 +254,20 @@ def simulate(dae: Dae, t_end: float, x0: np.ndarray, inputs: Mapping[str, InputS
     grid = t0 + dt * np.arange(n_out + 1)
     grid[-1] = t_end
     # every input over the output grid, before IDAS sees any of it
-    check_finite("simulate: inputs over the run",
-                 np.array(u_of_t.map(len(grid))(grid.reshape(1, -1), np.tile(hk.reshape(-1, 1), len(grid)))).T.ravel(),
-                 [f"{n} at t = {tk:g} s" for tk in grid for n in dae.input_names])
+    u_grid = np.array(u_of_t.map(len(grid))(grid.reshape(1, -1), np.tile(hk.reshape(-1, 1), len(grid)))).T.ravel()
+    if not np.all(np.isfinite(u_grid)):   # the names only when one is reported
+        check_finite("simulate: inputs over the run", u_grid, [f"{n} at t = {tk:g} s" for tk in grid for n in dae.input_names])
     if z0 is None:
         z0 = np.array(dae.algebraic_guess(t0, x0, np.zeros(dae.n_z), u_of_t(t0, hk), [])).ravel()
     z0 = check_finite("simulate: initial algebraic variables z0", z0, dae.algebraic_names,
                       hint="the BEM found no inflow angle at the initial state: check the wind and the rotor speed")
+    parts = compiled_parts(dae, opts.compiled)
     if controller is not None:
         per = _samples_per_step(controller, dt)
-        measure = _rows_function(dae, list(controller.measured))
+        measure = _rows_function(dae, list(controller.measured), parts)
     else:
         per = int(math.ceil(n_out / max(1, min(opts.chunks, n_out))))
-    check = _BoundCheck(dae, bounds) if bounds else None
+    check = _BoundCheck(bounds) if bounds else None
 
     # one integrator over a chunk of `per` output steps; parameters: the chunk's start time, the held inputs
     integrators: dict[int, ca.Function] = {}
@@ -207,18 +281,19 @@ def simulate(dae: Dae, t_end: float, x0: np.ndarray, inputs: Mapping[str, InputS
     stats = dict.fromkeys(_STATS, 0.0)
 
     def info() -> dict[str, object]:
-        return {"compiled": runs_compiled(dae, opts.compiled),
+        return {"compiled": parts is not None,
                 **{name: int(stats[key]) if key.startswith("n") else stats[key] for key, name in _STATS.items()}}
-    out_fn = dae.report_function
+    keep = [i for i in distinct_outputs(dae) if outputs is None or dae.output_names[i] in outputs]
+    report = _Report(dae, u_of_t, len(held), keep, [b.name for b in bounds], parts)
 
     rows_x, rows_z, rows_h, times, quads = [x0], [z0], [hk], [grid[0]], [np.zeros(3)]
     xk, zk, qk = x0, z0, np.zeros(3)
     k = 0
     wall = time.perf_counter()
+    report.add(grid[:1], x0.reshape(-1, 1), z0.reshape(-1, 1), hk.reshape(-1, 1))
 
     def partial() -> TimeSeries:
-        return _collect(dae, out_fn, u_of_t, times, rows_x, rows_z, rows_h, quads, wall, complete=False, outputs=outputs,
-                        extra=info())
+        return _collect(dae, report, times, rows_x, rows_z, quads, wall, complete=False, keep=keep, extra=info())
     while k < n_out:
         if sigint_received():   # a Ctrl-C that a solver before the run took for a failure
             raise Interrupted(f"interrupted at t = {times[-1]:.4g} s", partial=partial(), time=times[-1])
@@ -244,51 +319,48 @@ def simulate(dae: Dae, t_end: float, x0: np.ndarray, inputs: Mapping[str, InputS
         xs = np.array(res["xf"]).reshape(dae.n_x, steps)
         zs = np.array(res["zf"]).reshape(dae.n_z, steps)
         qs = np.array(res["qf"]).reshape(3, steps)
+        bad = ~np.isfinite(xs)
+        if bad.any():   # the results up to the chunk's start are kept
+            raise SimulationError(f"non-finite state {dae.state_names[int(np.argmax(bad.any(axis=1)))]} after "
+                                  f"t = {tk:.4g} s", partial=partial())
         for j in range(steps):
             rows_x.append(xs[:, j])
             rows_z.append(zs[:, j])
             rows_h.append(hk)
             quads.append(qk + qs[:, j])
             times.append(grid[k + j + 1])
-        bad = ~np.isfinite(xs)
-        if bad.any():
-            raise SimulationError(f"non-finite state {dae.state_names[int(np.argmax(bad.any(axis=1)))]} after "
-                                  f"t = {tk:.4g} s", partial=partial())
+        bounded = report.add(grid[k + 1:k + steps + 1], xs, zs, np.tile(hk.reshape(-1, 1), steps))
         if check is not None:
-            check(times, rows_x, rows_z, rows_h, quads, u_of_t, steps, partial)
+            check(bounded, times, (rows_x, rows_z, rows_h, quads), report, partial)
         xk, zk, qk = xs[:, steps - 1], zs[:, steps - 1], qk + qs[:, steps - 1]
         k += steps
         if progress is not None:
             progress(float(grid[k]), float(t_end))
-    return _collect(dae, out_fn, u_of_t, times, rows_x, rows_z, rows_h, quads, wall, complete=True, outputs=outputs,
-                    extra=info())
+    return _collect(dae, report, times, rows_x, rows_z, quads, wall, complete=True, keep=keep, extra=info())
 
 
 class _BoundCheck:
-    """Checks the last ``steps`` output rows against the bounds; on the first row outside, drops
-    the rows after it and raises a SimulationError with the partial results."""
+    """Checks the last chunk's bounded rows against the bounds; on the first time outside, drops
+    the times after it and raises a SimulationError with the partial results."""
 
-    def __init__(self, dae: Dae, bounds: tuple[Bound, ...]) -> None:
+    def __init__(self, bounds: tuple[Bound, ...]) -> None:
         self.bounds = bounds
-        self.rows = _rows_function(dae, [b.name for b in bounds])
         self.lo = np.array([b.lo for b in bounds])
         self.hi = np.array([b.hi for b in bounds])
 
-    def __call__(self, times: list[float], rows_x: list[np.ndarray], rows_z: list[np.ndarray], rows_h: list[np.ndarray],
-                 quads: list[np.ndarray], u_of_t: ca.Function, steps: int, partial: Callable[[], TimeSeries]) -> None:
+    def __call__(self, V: np.ndarray, times: list[float], rows: tuple[list[np.ndarray], ...], report: _Report,
+                 partial: Callable[[], TimeSeries]) -> None:
+        steps = V.shape[1]
         t = np.array(times[-steps:])
-        H = np.array(rows_h[-steps:]).reshape(steps, -1).T
-        U = u_of_t.map(steps)(t.reshape(1, -1), H)
-        V = np.array(self.rows.map(steps)(t.reshape(1, -1), np.array(rows_x[-steps:]).T,
-                                          np.array(rows_z[-steps:]).reshape(steps, -1).T, U))
         out = (V < self.lo[:, None]) | (V > self.hi[:, None]) | ~np.isfinite(V)
         if not out.any():
             return
         j = int(np.argmax(out.any(axis=0)))
         i = int(np.argmax(out[:, j]))
         drop = steps - j - 1
-        for rows in (times, rows_x, rows_z, rows_h, quads):
-            del rows[len(rows) - drop:]
+        for kept in (times, *rows):
+            del kept[len(kept) - drop:]
+        report.drop(drop)
         b = self.bounds[i]
         raise SimulationError(f"the run left the region where the model holds at t = {t[j]:.4g} s: {b.what} "
                               f"({b.name} = {V[i, j]:.4g}, allowed {b.lo:.4g} .. {b.hi:.4g}); the results up to "
@@ -305,21 +377,13 @@ def _worst_state(dae: Dae, x: np.ndarray, z: np.ndarray, u: ca.DM) -> str:
         return "unavailable (the model cannot be evaluated there)"
 
 
-def _collect(dae: Dae, out_fn: ca.Function, u_of_t: ca.Function, times: list[float],
-             rows_x: list[np.ndarray], rows_z: list[np.ndarray], rows_h: list[np.ndarray], quads: list[np.ndarray],
-             wall: float, complete: bool, outputs: Collection[str] | None, extra: Mapping[str, object]) -> TimeSeries:
+def _collect(dae: Dae, report: _Report, times: list[float], rows_x: list[np.ndarray], rows_z: list[np.ndarray],
+             quads: list[np.ndarray], wall: float, complete: bool, keep: list[int], extra: Mapping[str, object]) -> TimeSeries:
     t = np.array(times)
     n = len(t)
     X, Z, Q = np.array(rows_x), np.array(rows_z).reshape(n, dae.n_z), np.array(quads)
-    H = np.array(rows_h).reshape(n, -1).T
-    U = np.array(u_of_t.map(n)(t.reshape(1, -1), H)).reshape(dae.n_u, n).T if dae.n_u else np.zeros((n, 0))
-    keep = [i for i in distinct_outputs(dae) if outputs is None or dae.output_names[i] in outputs]
-    # outputs and stored energy in one evaluation per time, on both cores, a block of times at a time
-    Y, E = np.zeros((len(keep), n)), np.zeros(n)
-    for a in range(0, n, _BLOCK):
-        b = min(n, a + _BLOCK)
-        y, e = out_fn.map(b - a, "thread", 2)(t[a:b].reshape(1, -1), X[a:b].T, Z[a:b].T, U[a:b].T, np.zeros((0, b - a)))
-        Y[:, a:b], E[a:b] = np.array(y)[keep], np.array(e).ravel()
+    U, Y, _, E = report.arrays()
+    U = U.T
     names = dae.state_names + dae.algebraic_names + [dae.output_names[i] for i in keep]
     names += [f"input.{k}" for k in dae.input_names]
     names += ["energy.stored", "energy.external", "energy.dissipated", "energy.modulation"]
