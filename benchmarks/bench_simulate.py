@@ -10,9 +10,10 @@
    Jacobian, what one of each costs and their share of the wall time (IDAS's own counters).
 2. The integrator's settings on the compiled ``paper`` model at the 13 m/s trim (wind +-10 % at
    1 rad/s; 0.2 s): BDF order limited to 2 or 3, the sparse QR and the dense LU against the
-   sparse LU ("csparse"), with the largest difference from the default run on each state's scale.
+   sparse LU ("csparse"), with the largest difference from the interpreted run of the rotor and
+   generator speeds, the tower-top and the blade-tip motion, each on its own largest value.
 3. Peer: scipy's solve_ivp (BDF, with the same exact CasADi Jacobian) on the ODE form of the dq
-   model against IDAS on the same ODE, the same tolerances (rtol = atol = 1e-6) and the same output
+   model against IDAS (and CVODES) on the same ODE, the same tolerances (rtol = atol = 1e-6) and the same output
    grid; the accuracy of both against an IDAS reference at 1e-9.
 
 Targets (2 cores): paper >= 20x real time, dq >= 200x, IDAS >= 3x faster than solve_ivp.
@@ -35,6 +36,8 @@ from wecs_ocp.scenarios import run, scenario_wind
 from wecs_ocp.simulate import SimulationOptions
 
 TARGETS = {"paper": 20.0, "dq": 200.0}
+#: The states compared between runs: rotor and generator speed, tower-top and blade-tip motion.
+KEYS = ("hub.omega", "generator.omega_m", "tower.fa.v4", "blade1.flap.v3", "blade1.edge.v3")
 
 
 def preset_timings(quick: bool) -> list[dict]:
@@ -70,6 +73,7 @@ def integrator_settings(t_end: float) -> list[dict]:
     dae = with_options(model, aero="algebraic").dae
     z0 = np.array(dae.algebraic_guess(0.0, op.x, np.zeros(dae.n_z), op.u, [])).ravel()
     gust = ca.DM([1.0 if n == "wind" else 0.0 for n in dae.input_names])
+    keys = [dae.index("x", n) for n in KEYS]
     grid = np.linspace(t_end / 10, t_end, 10)
     rows, ref = [], None
     for label, kw in (("interpreted", {"compiled": False}), ("compiled", {}), ("compiled, BDF order <= 2", {"max_order": 2}),
@@ -82,9 +86,9 @@ def integrator_settings(t_end: float) -> list[dict]:
         wall = time.perf_counter() - start
         st = F.stats()
         ref = xf if ref is None else ref
-        scale = np.max(np.abs(ref), axis=1, keepdims=True) + 1e-6
+        diff = np.abs(xf[keys] - ref[keys]) / (np.max(np.abs(ref[keys]), axis=1, keepdims=True) + 1e-6)
         rows.append({"name": label, "value": wall, "unit": "s", "steps": st["nsteps"], "jacobians": st["n_call_jacF"],
-                     "order": st["qlast"], "max_diff": float(np.max(np.abs(xf - ref) / scale))})
+                     "order": st["qlast"], "max_diff": float(np.max(diff))})
     return rows
 
 
@@ -99,8 +103,8 @@ def ivp_comparison(t_end: float) -> dict:
     ode = dae.function(t, x, ca.MX(0, 1), u, ca.MX(0, 1))[0]
     grid = np.linspace(0.0, t_end, int(t_end * 10) + 1)
 
-    def idas(tol: float) -> tuple[np.ndarray, float]:
-        integ = ca.integrator("I", "idas", {"x": x, "t": t, "ode": ode}, 0.0, grid[1:], {"abstol": tol, "reltol": tol})
+    def idas(tol: float, plugin: str = "idas") -> tuple[np.ndarray, float]:
+        integ = ca.integrator("I", plugin, {"x": x, "t": t, "ode": ode}, 0.0, grid[1:], {"abstol": tol, "reltol": tol})
         start = time.perf_counter()
         xs = np.array(integ(x0=op.x)["xf"])
         return np.column_stack([op.x, xs]), time.perf_counter() - start
@@ -113,14 +117,16 @@ def ivp_comparison(t_end: float) -> dict:
     t_ivp = time.perf_counter() - start
     ref, _ = idas(1e-9)
     x_idas, t_idas = idas(1e-6)
-    # accuracy on the quantities studies read: rotor and generator speed, tower-top and blade-tip motion
-    keys = [dae.index("x", n) for n in ("hub.omega", "generator.omega_m", "tower.fa.v4", "blade1.flap.v3",
-                                        "blade1.edge.v3")]
+    x_cvodes, t_cvodes = idas(1e-6, "cvodes")
+    # accuracy on the quantities studies read
+    keys = [dae.index("x", n) for n in KEYS]
     scale = np.max(np.abs(ref[keys]), axis=1, keepdims=True) + 1e-6
     err = {"idas": float(np.max(np.abs(x_idas[keys] - ref[keys]) / scale)),
+           "cvodes": float(np.max(np.abs(x_cvodes[keys] - ref[keys]) / scale)),
            "solve_ivp": float(np.max(np.abs(sol.y[keys] - ref[keys]) / scale))}
     return {"name": f"dq ODE form, {t_end:g} s: IDAS vs solve_ivp BDF", "value": t_idas, "peer": "scipy solve_ivp BDF",
-            "peer_value": t_ivp, "ratio": t_ivp / t_idas, "target": 3.0, "unit": "s", "max_rel_error": err}
+            "peer_value": t_ivp, "ratio": t_ivp / t_idas, "target": 3.0, "unit": "s", "max_rel_error": err,
+            "cvodes_s": t_cvodes}
 
 
 def main() -> None:
@@ -144,11 +150,12 @@ def main() -> None:
     for row in settings:
         print(f"paper at the 13 m/s trim, {row['name']:<28} wall {row['value']:6.2f} s, ratio to compiled "
               f"{base['value'] / row['value']:5.2f}; {row['steps']} steps, {row['jacobians']} Jacobians, last order "
-              f"{row['order']}; max difference {row['max_diff']:.1e} of each state's range")
+              f"{row['order']}; max difference {row['max_diff']:.1e} on the key states")
     c = ivp_comparison(10.0 if args.quick else 30.0)
     print(f"{c['name']:<48} IDAS {c['value']:.2f} s, solve_ivp {c['peer_value']:.2f} s, ratio {c['ratio']:.1f} "
-          f"(target >= 3); max relative error vs IDAS 1e-9: IDAS {c['max_rel_error']['idas']:.1e}, "
-          f"solve_ivp {c['max_rel_error']['solve_ivp']:.1e}")
+          f"(target >= 3); CVODES {c['cvodes_s']:.2f} s; max relative error vs IDAS 1e-9: IDAS "
+          f"{c['max_rel_error']['idas']:.1e}, CVODES {c['max_rel_error']['cvodes']:.1e}, solve_ivp "
+          f"{c['max_rel_error']['solve_ivp']:.1e}")
 
 
 if __name__ == "__main__":
