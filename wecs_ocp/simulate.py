@@ -3,7 +3,9 @@
 The inputs are functions of time inside the DAE (wind histories as CasADi interpolants), so one
 IDAS run covers a whole chunk of the output grid; the run is split into a few chunks only to
 report progress and to keep what was computed if IDAS fails. The energy audit integrates the
-external power, the dissipation and the modulation power as quadratures alongside.
+external power, the dissipation and the modulation power as quadratures alongside. The DAE and
+the results' outputs run as compiled C code by default (:mod:`wecs_ocp.integrator`); the outputs
+are evaluated once per chunk, for the bounds and the results together.
 
 A discrete controller (:class:`SampledController`) closes the loop through the same integrator:
 its inputs are parameters of the integrator, held over each sample (zero-order hold), and the
