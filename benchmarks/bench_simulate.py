@@ -13,8 +13,9 @@
    sparse LU ("csparse"), with the largest difference from the interpreted run of the rotor and
    generator speeds, the tower-top and the blade-tip motion, each on its own largest value.
 3. Peer: scipy's solve_ivp (BDF, with the same exact CasADi Jacobian) on the ODE form of the dq
-   model against IDAS (and CVODES) on the same ODE, the same tolerances (rtol = atol = 1e-6) and the same output
-   grid; the accuracy of both against an IDAS reference at 1e-9.
+   model against IDAS on the same ODE (CVODES too, over the first 10 s), the same tolerances
+   (rtol = atol = 1e-6) and the same output grid; the accuracy of each against an IDAS reference
+   at 1e-9.
 
 Targets (2 cores): paper >= 20x real time, dq >= 200x, IDAS >= 3x faster than solve_ivp.
 """
@@ -103,8 +104,8 @@ def ivp_comparison(t_end: float) -> dict:
     ode = dae.function(t, x, ca.MX(0, 1), u, ca.MX(0, 1))[0]
     grid = np.linspace(0.0, t_end, int(t_end * 10) + 1)
 
-    def idas(tol: float, plugin: str = "idas") -> tuple[np.ndarray, float]:
-        integ = ca.integrator("I", plugin, {"x": x, "t": t, "ode": ode}, 0.0, grid[1:], {"abstol": tol, "reltol": tol})
+    def idas(tol: float, plugin: str = "idas", n: int = len(grid)) -> tuple[np.ndarray, float]:
+        integ = ca.integrator("I", plugin, {"x": x, "t": t, "ode": ode}, 0.0, grid[1:n], {"abstol": tol, "reltol": tol})
         start = time.perf_counter()
         xs = np.array(integ(x0=op.x)["xf"])
         return np.column_stack([op.x, xs]), time.perf_counter() - start
@@ -117,16 +118,18 @@ def ivp_comparison(t_end: float) -> dict:
     t_ivp = time.perf_counter() - start
     ref, _ = idas(1e-9)
     x_idas, t_idas = idas(1e-6)
-    x_cvodes, t_cvodes = idas(1e-6, "cvodes")
+    # CVODES over the steady first 10 s only: over the ramp that follows it did not finish in 10 minutes
+    x_cvodes, t_cvodes = idas(1e-6, "cvodes", 101)
+    _, t_idas_10 = idas(1e-6, n=101)
     # accuracy on the quantities studies read
     keys = [dae.index("x", n) for n in KEYS]
     scale = np.max(np.abs(ref[keys]), axis=1, keepdims=True) + 1e-6
     err = {"idas": float(np.max(np.abs(x_idas[keys] - ref[keys]) / scale)),
-           "cvodes": float(np.max(np.abs(x_cvodes[keys] - ref[keys]) / scale)),
+           "cvodes": float(np.max(np.abs(x_cvodes[keys] - ref[keys, :101]) / scale)),
            "solve_ivp": float(np.max(np.abs(sol.y[keys] - ref[keys]) / scale))}
     return {"name": f"dq ODE form, {t_end:g} s: IDAS vs solve_ivp BDF", "value": t_idas, "peer": "scipy solve_ivp BDF",
             "peer_value": t_ivp, "ratio": t_ivp / t_idas, "target": 3.0, "unit": "s", "max_rel_error": err,
-            "cvodes_s": t_cvodes}
+            "cvodes_10s": t_cvodes, "idas_10s": t_idas_10}
 
 
 def main() -> None:
@@ -153,7 +156,8 @@ def main() -> None:
               f"{row['order']}; max difference {row['max_diff']:.1e} on the key states")
     c = ivp_comparison(10.0 if args.quick else 30.0)
     print(f"{c['name']:<48} IDAS {c['value']:.2f} s, solve_ivp {c['peer_value']:.2f} s, ratio {c['ratio']:.1f} "
-          f"(target >= 3); CVODES {c['cvodes_s']:.2f} s; max relative error vs IDAS 1e-9: IDAS "
+          f"(target >= 3); first 10 s: CVODES {c['cvodes_10s']:.2f} s, IDAS {c['idas_10s']:.2f} s; max relative error "
+          f"vs IDAS 1e-9: IDAS "
           f"{c['max_rel_error']['idas']:.1e}, CVODES {c['max_rel_error']['cvodes']:.1e}, solve_ivp "
           f"{c['max_rel_error']['solve_ivp']:.1e}")
 
