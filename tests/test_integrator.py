@@ -61,3 +61,15 @@ def test_bad_arguments_are_named(rotor):
         dae_integrator(rotor, 1.0, u, 0, rtol=1e-6, atol=1e-6, solver="rk4")
     with pytest.raises(ParameterError, match="positive and increasing"):
         dae_integrator(rotor, [1.0, 0.5], u, 0, rtol=1e-6, atol=1e-6)
+    with pytest.raises(ParameterError, match="no linear solver 'umfpack'"):
+        dae_integrator(rotor, 1.0, u, 0, rtol=1e-6, atol=1e-6, linear_solver="umfpack")
+
+
+@pytest.mark.parametrize("linear_solver", ["qr", "lapacklu"])
+def test_linear_solvers_give_the_analytic_response(turbine, rotor, linear_solver):
+    grid = np.array([5.0, 50.0])
+    F = dae_integrator(rotor, grid, lambda tau, p: ca.vertcat(p[0], 0.0), 1, rtol=1e-10, atol=1e-10,
+                       linear_solver=linear_solver, compiled=False)
+    w = np.array(F(x0=1.0, p=[2.0e5])["xf"]).ravel()
+    expected = ramp_response(grid, 1.0, 2.0e5, 0.0, rigid_rotor_inertia(turbine), turbine.hub.damping)
+    np.testing.assert_allclose(w, expected, rtol=1e-7)
