@@ -5,24 +5,82 @@ plant over one sample; both build their integrator here. The inputs are CasADi e
 the time since the start of the integration and of the integrator's parameters, so a caller
 either feeds time functions (``simulate``: the parameter is the start time) or sample values
 (the plant: command and wind at both ends of the sample).
+
+The DAE's residual and its Jacobian run compiled by default: CasADi generates their C code, a C
+compiler builds it once per model (:func:`wecs_ocp.cache.compile_functions`, a disk cache keyed by content)
+and the integrator calls the library. Where that fails (no compiler), the integrator evaluates
+the CasADi graph itself, after one :class:`~wecs_ocp.cache.CompilerWarning`.
 """
 from __future__ import annotations
 
+import os
+import warnings
 from collections.abc import Callable, Sequence
 
 import casadi as ca
 import numpy as np
 
+from .cache import Cache, CompileFailure, CompilerWarning, compile_functions
 from .errors import ParameterError
 from .model.assembly import Dae
 
 #: Solvers: "auto" is IDAS when the DAE has algebraic variables, CVODES otherwise.
 SOLVERS = ("auto", "idas", "cvodes")
+#: Environment variable: "0" runs every integrator on the interpreted CasADi graph.
+CODEGEN_ENV = "WECS_OCP_CODEGEN"
+
+#: The compiled functions of :func:`dae_parts` that carry their Jacobian (IDAS's Newton matrix).
+DIFFERENTIATED = ("wecs_res",)
+
+_COMPILED: Cache[dict[str, ca.Function] | CompileFailure] = Cache(32)
+
+
+def codegen_default() -> bool:
+    """Whether integrators run compiled when not told (:data:`CODEGEN_ENV` not "0")."""
+    return os.environ.get(CODEGEN_ENV, "1").strip() != "0"
+
+
+def dae_parts(dae: Dae) -> list[ca.Function]:
+    """The functions a simulation of ``dae`` evaluates, of (t, x, z, u): ``wecs_res`` -> (ode, alg),
+    compiled with its Jacobian (:data:`DIFFERENTIATED`), ``wecs_quad`` -> the energy quadratures'
+    integrands (:meth:`Dae.simulation_function`; not differentiated, which SUNDIALS does not
+    need) and ``wecs_report`` -> (y, energy), the outputs and the stored energy of the results
+    (:meth:`Dae.report_function`)."""
+    t, x, z, u = ca.MX.sym("t"), ca.MX.sym("x", dae.n_x), ca.MX.sym("z", dae.n_z), ca.MX.sym("u", dae.n_u)
+    args, names = [t, x, z, u], ["t", "x", "z", "u"]
+    p = ca.MX(0, 1)
+    res = ca.Function("wecs_res", args, list(dae.function(t, x, z, u, p)), names, ["ode", "alg"])
+    quad = ca.Function("wecs_quad", args, [dae.simulation_function(t, x, z, u, p)[2]], names, ["quad"])
+    report = ca.Function("wecs_report", args, list(dae.report_function(t, x, z, u, p)), names, ["y", "energy"])
+    return [res, quad, report]
+
+
+def runs_compiled(dae: Dae, compiled: bool | None) -> bool:
+    """Whether :func:`dae_integrator` with these arguments evaluates compiled code (compiles it if needed)."""
+    return compiled_parts(dae, compiled) is not None
+
+
+def compiled_parts(dae: Dae, compiled: bool | None) -> dict[str, ca.Function] | None:
+    """The compiled :func:`dae_parts` of ``dae`` by name (built once per model, loaded once per
+    process), or None: not asked for (``compiled`` False, or None and :func:`codegen_default`
+    False), or compiling failed (then after one :class:`~wecs_ocp.cache.CompilerWarning`)."""
+    if not (codegen_default() if compiled is None else compiled):
+        return None
+    def build() -> dict[str, ca.Function] | CompileFailure:
+        try:
+            return compile_functions(dae_parts(dae), DIFFERENTIATED)
+        except CompileFailure as exc:
+            warnings.warn(f"{dae.name}: the DAE runs interpreted (slower): {exc} (set {CODEGEN_ENV}=0 to skip "
+                          "compiling)", CompilerWarning, stacklevel=4)
+            return exc
+    got = _COMPILED.get(dae, build)
+    return None if isinstance(got, CompileFailure) else got
 
 
 def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs: Callable[[ca.MX, ca.MX], ca.MX],
                    n_p: int, *, rtol: float, atol: float, max_order: int | None = None, max_step: float = 0.0,
-                   quadratures: bool = False, solver: str = "auto", name: str = "dae") -> ca.Function:
+                   quadratures: bool = False, solver: str = "auto", name: str = "dae",
+                   compiled: bool | None = None, linear_solver: str = "csparse") -> ca.Function:
     """A CasADi integrator of ``dae`` from t = 0 to the output times ``grid``.
 
     Parameters
@@ -50,6 +108,13 @@ def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs:
         algebraic initial values (``calc_ic``).
     name : str
         Name of the CasADi function.
+    compiled : bool, optional
+        Evaluate the DAE's residual and Jacobian as compiled C code (:func:`dae_parts`, built once
+        per model); None: :func:`codegen_default`. Falls back to the interpreted graph, with a
+        :class:`~wecs_ocp.cache.CompilerWarning`, when compiling fails.
+    linear_solver : str
+        CasADi's linear solver of the Newton matrix (SUNDIALS' ``linear_solver`` option; the
+        default "csparse" is a sparse direct LU, "qr" a sparse QR, "lapacklu" a dense LU).
 
     Returns
     -------
@@ -59,11 +124,13 @@ def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs:
     Raises
     ------
     ParameterError
-        Unknown solver, CVODES for a DAE with algebraic variables, or a grid that is not positive and increasing.
+        Unknown solver or linear solver, CVODES for a DAE with algebraic variables, or a grid that is not positive and increasing.
     """
     times = np.atleast_1d(np.asarray(grid, dtype=float))
     if solver not in SOLVERS:
         raise ParameterError(f"dae_integrator: solver '{solver}' is not known; expected one of {', '.join(SOLVERS)}")
+    if not ca.has_linsol(linear_solver):
+        raise ParameterError(f"dae_integrator: CasADi has no linear solver '{linear_solver}' (e.g. csparse, qr, lapacklu)")
     if solver == "cvodes" and dae.n_z:
         raise ParameterError(f"dae_integrator: {dae.name} has {dae.n_z} algebraic variables; CVODES integrates "
                              "ODEs only: use solver='idas' or 'auto'")
@@ -74,13 +141,18 @@ def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs:
     x, z = ca.MX.sym("x", dae.n_x), ca.MX.sym("z", dae.n_z)
     u = inputs(tau, p)
     spec: dict[str, ca.MX] = {"x": x, "p": p, "t": tau}
-    if quadratures:
+    parts = compiled_parts(dae, compiled)
+    if parts is not None:
+        spec["ode"], alg = parts["wecs_res"](tau, x, z, u)
+        if quadratures:
+            spec["quad"] = parts["wecs_quad"](tau, x, z, u)
+    elif quadratures:
         spec["ode"], alg, spec["quad"] = dae.simulation_function(tau, x, z, u, ca.MX(0, 1))
     else:
         spec["ode"], alg = dae.function(tau, x, z, u, ca.MX(0, 1))
     if idas:
         spec.update(z=z, alg=alg)
-    opts: dict[str, object] = {"abstol": atol, "reltol": rtol}
+    opts: dict[str, object] = {"abstol": atol, "reltol": rtol, "linear_solver": linear_solver}
     if max_order is not None:
         opts["max_order"] = max_order
     if max_step > 0:
