@@ -12,6 +12,11 @@ from wecs_ocp.model.structure.blade import blade_component, blade_structure
 from wecs_ocp.model.structure.hub import hub_component
 from wecs_ocp.model.structure.tower import tower_component, tower_structure
 
+# The suite runs the interpreted CasADi graph: compiling a model costs about a minute, once per
+# model and machine, and the suite builds dozens of variants. tests/test_codegen.py runs the
+# compiled path itself (compiled and interpreted agree to the last bit on the cases measured).
+os.environ.setdefault("WECS_OCP_CODEGEN", "0")
+
 
 @pytest.fixture(scope="session")
 def turbine():

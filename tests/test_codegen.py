@@ -14,7 +14,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from wecs_ocp.cache import CACHE_DIR_ENV, COMPILER_FLAGS, CompileFailure, CompilerWarning, codegen_key, compile_functions
+from wecs_ocp.cache import CACHE_ENV, COMPILER_FLAGS, CompileFailure, CompilerWarning, codegen_key, compile_functions
 from wecs_ocp.integrator import CODEGEN_ENV, DIFFERENTIATED, dae_integrator, dae_parts
 from wecs_ocp.linear.bench import dq_to_abc, steady_state
 from wecs_ocp.model.assembly import Link, assemble
@@ -29,7 +29,7 @@ def cache(tmp_path_factory):
     """A private cache folder for the module (and a C compiler from the PATH)."""
     folder = tmp_path_factory.mktemp("codegen")
     with pytest.MonkeyPatch.context() as mp:
-        mp.setenv(CACHE_DIR_ENV, str(folder))
+        mp.setenv(CACHE_ENV, str(folder))
         mp.delenv("CC", raising=False)
         mp.delenv(CODEGEN_ENV, raising=False)
         yield folder

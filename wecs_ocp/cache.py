@@ -142,9 +142,9 @@ class Cache(Generic[V]):
 
 # --- compiled CasADi functions, on disk -------------------------------------------------------
 
-#: Environment variable: the folder of the compiled functions (default: ``wecs-ocp/codegen`` in
-#: the user's cache folder, ``$XDG_CACHE_HOME`` or ``~/.cache``).
-CACHE_DIR_ENV = "WECS_OCP_CACHE_DIR"
+#: Environment variable: the private cache folder (the compiled functions in ``codegen/``, the
+#: batch runner's turbine copies in ``content/``); default ``wecs-ocp`` in ``$XDG_CACHE_HOME`` or ``~/.cache``.
+CACHE_ENV = "WECS_OCP_CACHE"
 #: Flags of the C compiler (``$CC``, default ``cc``); part of the key of every entry.
 COMPILER_FLAGS = ("-O1", "-fPIC", "-shared")
 
@@ -158,12 +158,27 @@ class CompilerWarning(UserWarning):
 
 
 def cache_dir() -> Path:
-    """The folder of the compiled functions (:data:`CACHE_DIR_ENV` overrides it)."""
-    given = os.environ.get(CACHE_DIR_ENV)
-    if given:
-        return Path(given).expanduser()
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(base) / "wecs-ocp" / "codegen"
+    """The private cache folder: ``$WECS_OCP_CACHE``, else ``$XDG_CACHE_HOME/wecs-ocp``, else ``~/.cache/wecs-ocp``.
+
+    Created with mode 0700. Never the working directory: a cached file found beside the user's
+    files is never loaded.
+
+    Raises
+    ------
+    ParameterError
+        The folder would be the working directory.
+    """
+    env = os.environ.get(CACHE_ENV)
+    if env:
+        base = Path(env)
+    else:
+        xdg = os.environ.get("XDG_CACHE_HOME")
+        base = (Path(xdg) if xdg else Path.home() / ".cache") / "wecs-ocp"
+    base = base.expanduser().resolve()
+    if base == Path.cwd().resolve():
+        raise ParameterError(f"cache folder {base} is the working directory; set {CACHE_ENV} to a private folder")
+    base.mkdir(mode=0o700, parents=True, exist_ok=True)
+    return base
 
 
 def _compiler() -> str:
@@ -191,7 +206,7 @@ def compile_functions(functions: Sequence[ca.Function], differentiate: Collectio
 
     CasADi generates the C code of all of them into one file, with the Jacobian
     (``Function.jacobian``, named ``jac_F``: the one ``casadi.external`` gives ``F``) of those
-    named in ``differentiate``; the library is kept in :func:`cache_dir` under the content hash
+    named in ``differentiate``; the library is kept in ``codegen/`` of :func:`cache_dir` under the content hash
     of :func:`codegen_key` (the Jacobians follow from the functions and CasADi's version, so they
     are built only on a miss), so a model is compiled once and two models never share an entry.
     The library is written under a temporary name and renamed into place, so processes compiling
@@ -205,7 +220,7 @@ def compile_functions(functions: Sequence[ca.Function], differentiate: Collectio
     """
     cc = _compiler()
     key = codegen_key(functions, cc, (*COMPILER_FLAGS, "jac:", *sorted(differentiate)))
-    folder = cache_dir()
+    folder = cache_dir() / "codegen"
     lib = folder / f"wecs_{key[:32]}.so"
     if lib.exists():
         try:

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from ..cache import cache_dir
 from ..errors import ParameterError
 
 MANIFEST = "manifest.json"
@@ -70,25 +71,6 @@ def read_json(path: Path) -> Any | None:
         return json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError):
         return None
-
-
-def cache_dir() -> Path:
-    """The private cache folder: ``$WECS_OCP_CACHE``, else ``$XDG_CACHE_HOME/wecs-ocp``, else ``~/.cache/wecs-ocp``.
-
-    Created with mode 0700. Never the working directory: a cached file found beside the user's
-    files is never loaded.
-    """
-    env = os.environ.get("WECS_OCP_CACHE")
-    if env:
-        base = Path(env)
-    else:
-        xdg = os.environ.get("XDG_CACHE_HOME")
-        base = (Path(xdg) if xdg else Path.home() / ".cache") / "wecs-ocp"
-    base = base.expanduser().resolve()
-    if base == Path.cwd().resolve():
-        raise ParameterError(f"cache folder {base} is the working directory; set WECS_OCP_CACHE to a private folder")
-    base.mkdir(mode=0o700, parents=True, exist_ok=True)
-    return base
 
 
 def cached_text(text: str, suffix: str) -> Path:
