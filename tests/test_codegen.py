@@ -26,13 +26,13 @@ from wecs_ocp.simulate import SimulationOptions, simulate
 
 @pytest.fixture(scope="module")
 def cache(tmp_path_factory):
-    """A private cache folder for the module (and a C compiler from the PATH)."""
+    """The compiled functions' folder in a private cache folder for the module (and a C compiler from the PATH)."""
     folder = tmp_path_factory.mktemp("codegen")
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv(CACHE_ENV, str(folder))
         mp.delenv("CC", raising=False)
         mp.delenv(CODEGEN_ENV, raising=False)
-        yield folder
+        yield folder / "codegen"
 
 
 def rigid_rotor(turbine):
