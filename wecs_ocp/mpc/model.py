@@ -199,9 +199,18 @@ def _view(model: TurbineModel) -> tuple[ca.Function, ca.Function, ca.Function]:
     inputs[dae.index("u", "pitch_voltage")] = u
     inputs[dae.index("u", "grid_voltage")] = 1.0
     args = (0.0, full, ca.SX(0, 1), inputs, ca.SX(0, 1))
+    xdot = dae.function(*args)[0][kept]
+    # the drive's limits left out: the armature equation L i' = v_a - R i - k N w (pitch_servo)
+    # with the commanded voltage for the applied one. The NMPC keeps the voltage and the current
+    # within them by its bounds; a clip inside the NLP is a kink with a zero gradient beyond it,
+    # where the current-limiting stage binds from about 2/3 of the voltage limit at half the
+    # current limit (docs/mpc.md: IPOPT's iterations, fatrop's failures, the RTI's steps).
+    applied = dae.output_function(*args)[dae.role("y", "pitch_voltage_applied")]
+    i_cur = kept.index(dae.role("x", "pitch_current"))
+    xdot[i_cur] += (u - applied) / model.turbine.pitch.armature_inductance
     # common subexpressions eliminated: the assembled DAE repeats the ports' expressions (about
     # a quarter of the operations), and every NLP of the MPC evaluates these at each stage
-    xdot = ca.cse(dae.function(*args)[0][kept])
+    xdot = ca.cse(xdot)
     rows = [dae.index("y", model.signals[s]) for s in OUTPUTS.values()]
     y = ca.cse(dae.output_function(*args)[rows])
     e = dae.energy_function(*args)
