@@ -5,10 +5,13 @@ Run on demand (not a test):  python benchmarks/bench_mpc.py [--t-end 6] [--rti-g
 ``--rti-grids`` runs only the real-time iteration on four graded grids (fine one-sample stages,
 then longer ones), the comparison behind ``graded_stages``' default.
 
-Scenario: the control model as the plant (so that every solver sees the same states; RK4, 2 ms
-steps), full-state feedback, persistence of the true hub wind, IEC normal turbulence at the
-reference wind (16 m/s for the paper's turbine), TI 0.14, seed 1, T_s = 50 ms, horizon N = 40
-(2 s), Radau collocation of degree 2, starting at the rated-power equilibrium. Five controllers in the same run:
+Scenario: the control model's own DAE, the ``reduced`` preset, as the plant
+(:class:`~wecs_ocp.mpc.plant.ModelPlant`: CVODES to 1e-8 over each sample, the voltage held, the
+wind linear over the sample; with the drive's voltage clip and current-limiting stage, which
+the NMPC's model leaves out), so that every solver sees the same states; full-state feedback,
+persistence of the true hub wind, IEC normal turbulence at the reference wind (16 m/s for the
+paper's turbine), TI 0.14, seed 1, T_s = 50 ms, horizon N = 40 (2 s), Radau collocation of
+degree 2, starting at the rated-power equilibrium. Seven controllers in the same run:
 
 - ``wecs-ocp IPOPT``: :class:`~wecs_ocp.mpc.nmpc.NmpcController` (its NLP, warm start);
 - ``do-mpc IPOPT``: do-mpc 5.1 on the same continuous model (the control model's ODE), horizon,

@@ -15,7 +15,9 @@ coupled at 0.80 and 1.05 Hz, as in the ``dq`` plant.
 :class:`ControlModel` is a thin view of that DAE for the NMPC, the EKF and the baseline: its
 states are the DAE's less the cyclic azimuth (14), its input the motor voltage, its parameter
 the rotor-effective wind; ``ode`` and ``output`` wrap ``dae.function`` and
-``dae.output_function``, :meth:`~ControlModel.steady_state` is the trim
+``dae.output_function``, the armature in ``ode`` without the drive's voltage clip and
+current-limiting stage (the NMPC keeps within them by its bounds; the plant,
+:class:`~.plant.ModelPlant`, keeps them), :meth:`~ControlModel.steady_state` is the trim
 (:func:`wecs_ocp.linear.trim.steady_state`) and :meth:`~ControlModel.linear` the linearisation
 (:func:`wecs_ocp.linear.linearize.linearize`). States are addressed by their DAE name or their
 role (``rotor_speed``, ``generator_speed``, ``pitch``, ``pitch_rate``, ``pitch_current``,
@@ -60,12 +62,13 @@ class ControlModel:
         The assembled ``reduced`` preset (``pitch_input="voltage"``).
     surface : AeroSurface
     ode : ca.Function
-        ``(x (14,), u (1,) V, wind (1,) m/s) -> xdot``: the DAE's state equations less the azimuth's.
+        ``(x (14,), u (1,) V, wind (1,) m/s) -> xdot``: the DAE's state equations less the azimuth's,
+        the motor voltage applied as commanded (the drive's limits left out).
     output : ca.Function
         ``(x, u, wind) -> y`` with the :data:`OUTPUTS` in order (SI).
     energy : ca.Function
         ``(x, u, wind) -> (energy (J), dissipation (W), external power (W), dH/dt (W))``: the DAE's
-        energy audit; dH/dt = external - dissipation.
+        energy audit (with the drive's limits); dH/dt = external - dissipation.
     params : dict
         Limits, inertias and the operating values (SI): ``rated_power``, ``efficiency`` (electrical
         over aerodynamic power at rated, from the trim at the load-shape wind), ``rated_wind``
