@@ -1,9 +1,12 @@
 """Benchmark: NMPC solve time per sample, against do-mpc on the same problem, and the RTI mode.
 
-Run on demand (not a test):  python benchmarks/bench_mpc.py [--t-end 6] [--rti-grids]
+Run on demand (not a test):  python benchmarks/bench_mpc.py [--t-end 6] [--rti-grids | --plant-tolerances]
 
 ``--rti-grids`` runs only the real-time iteration on four graded grids (fine one-sample stages,
-then longer ones), the comparison behind ``graded_stages``' default.
+then longer ones), the comparison behind ``graded_stages``' default. ``--plant-tolerances`` runs
+the graded RTI (HPIPM ``speed_abs`` and ``robust``) and the IPOPT solve with the plant
+integrated to 1e-8, 1e-9 and 1e-10: the spread of a closed-loop cost over runs that differ only
+in the plant's integration error.
 
 Scenario: the control model's own DAE, the ``reduced`` preset, as the plant
 (:class:`~wecs_ocp.mpc.plant.ModelPlant`: CVODES to 1e-8 over each sample, the voltage held, the
@@ -71,10 +74,10 @@ def closed_loop(step, plant, model, wind, n):  # noqa: ANN001, ANN201
     return np.array(times), np.array(iters), np.array(power), np.array(moves), fails
 
 
-def ours(model, solver, qp_solver="hpipm", stages=None):  # noqa: ANN001, ANN201
+def ours(model, solver, qp_solver="hpipm", stages=None, hpipm_mode="speed_abs"):  # noqa: ANN001, ANN201
     ctl = NmpcController(model, NmpcSettings(sample_time=TS, horizon_steps=len(stages) if stages else N,
                                              stage_lengths=stages, collocation_degree=2, solver=solver,
-                                             qp_solver=qp_solver))
+                                             qp_solver=qp_solver, hpipm_mode=hpipm_mode))
 
     def step(x, v, u_prev):  # noqa: ANN001, ANN202
         try:
@@ -216,13 +219,36 @@ def compare_rti_grids(t_end: float) -> int:
     return 0
 
 
+def compare_plant_tolerances(t_end: float) -> int:
+    """The graded RTI's closed-loop cost against the plant integrator's tolerance, with HPIPM's
+    ``speed_abs`` (the default) and ``robust`` modes, and IPOPT to convergence on the uniform grid
+    for reference: how much of a closed-loop cost is the controller and how much the run."""
+    turbine = load_turbine()
+    model = control_model(turbine)
+    wind = turbulence(reference_wind(turbine), t_end + 1.0, seed=1, hub_height=turbine.turbine.hub_height, ti=0.14, dt=TS)
+    n, stages = int(round(t_end / TS)), graded_stages(N)
+    print(f"{'controller':>24s} {'plant tol':>10s} {'median ms':>10s} {'cl cost':>9s}")
+    rows = [(f"RTI, HPIPM {mode}", lambda mode=mode: ours(model, "rti", "hpipm", stages, mode)[1])
+            for mode in ("speed_abs", "robust")]
+    for name, make in [*rows, ("IPOPT", lambda: ours(model, "ipopt")[1])]:
+        for tol in (1e-8, 1e-9, 1e-10):
+            plant = ModelPlant(model, TS, rtol=tol, atol=tol)
+            t, _, pw, mv, _ = closed_loop(make(), plant, model, wind, n)
+            print(f"{name:>24s} {tol:10.0e} {np.median(t) * 1e3:10.2f} {closed_loop_cost(pw, mv, model, NmpcSettings()):9.3f}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--t-end", type=float, default=6.0, help="closed-loop duration, s (default 6)")
     ap.add_argument("--rti-grids", action="store_true", help="only the RTI, on four graded grids")
+    ap.add_argument("--plant-tolerances", action="store_true",
+                    help="only the RTI (two HPIPM modes) and IPOPT, each with the plant at three tolerances")
     args = ap.parse_args(argv)
     if args.rti_grids:
         return compare_rti_grids(args.t_end)
+    if args.plant_tolerances:
+        return compare_plant_tolerances(args.t_end)
     rows, model, settings = measure(args.t_end)
     n = int(round(args.t_end / TS))
     P_r = model.params["rated_power"]
