@@ -232,8 +232,9 @@ def graded_stages(horizon_samples: int, fine: int = 4, factor: int = 4) -> tuple
     ``fine`` one-sample stages, then stages of ``factor`` samples up to ``horizon_samples`` (the
     last one shorter if it does not divide). The default, for the 40-sample (2 s) horizon:
     4 x 1 + 9 x 4, 13 stages instead of 40; the real-time iteration's grid (its QP, most of its
-    time, grows with the number of stages). In the benchmark (16 m/s, control-model plant) it
-    was also the best of 8 x 1 + 8 x 4, 6 x 1 + 9 x 4 + 2 and 8 x 1 + 4 x 8 in closed-loop cost.
+    time, grows with the number of stages). In the benchmark (16 m/s, control-model plant) the
+    closed-loop costs of 8 x 1 + 8 x 4, 6 x 1 + 9 x 4 + 2 and 8 x 1 + 4 x 8 were within the
+    real-time iteration's scatter between runs (``docs/mpc.md``).
     """
     if horizon_samples < 1 or fine < 0 or factor < 1:
         raise ParameterError(f"graded_stages: need horizon_samples >= 1, fine >= 0, factor >= 1; "
