@@ -207,7 +207,7 @@ def _view(model: TurbineModel) -> tuple[ca.Function, ca.Function, ca.Function]:
     # with the commanded voltage for the applied one. The NMPC keeps the voltage and the current
     # within them by its bounds; a clip inside the NLP is a kink with a zero gradient beyond it,
     # where the current-limiting stage binds from about 2/3 of the voltage limit at half the
-    # current limit (docs/mpc.md: IPOPT's iterations, fatrop's failures, the RTI's steps).
+    # current limit (docs/mpc.md: IPOPT's iterations, fatrop's failures, the qrqp RTI's QPs).
     applied = dae.output_function(*args)[dae.role("y", "pitch_voltage_applied")]
     i_cur = kept.index(dae.role("x", "pitch_current"))
     xdot[i_cur] += (u - applied) / model.turbine.pitch.armature_inductance
