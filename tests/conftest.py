@@ -6,16 +6,79 @@ import pytest
 from scipy.optimize import brentq
 
 from wecs_ocp import load_turbine
+from wecs_ocp.cache import Cache
+from wecs_ocp.linear.surface import preset_model
 from wecs_ocp.model.assembly import Bond, Link, assemble
 from wecs_ocp.model.component import Signal
 from wecs_ocp.model.structure.blade import blade_component, blade_structure
 from wecs_ocp.model.structure.hub import hub_component
 from wecs_ocp.model.structure.tower import tower_component, tower_structure
 
+#: Test files that share a session fixture's costly build (a model and the trim problems cached on it):
+#: one work unit of the parallel run, so that one worker builds it once.
+SHARED_BUILDS = {
+    "nrel5mw dq": ("tests/cli/test_nrel5mw_cli.py", "tests/linear/test_trim_nrel5mw.py", "tests/model/test_turbine.py"),
+}
+_UNIT_OF = {path: unit for unit, paths in SHARED_BUILDS.items() for path in paths}
+
+#: The longest work units (by --durations, single worker), handed out first: the two workers then end
+#: together instead of one waiting on a long file picked up last. Units not named follow by test count.
+LONGEST_FIRST = ("nrel5mw dq", "tests/mpc/test_nmpc.py", "tests/test_studies.py", "tests/batch/test_dask.py",
+                 "tests/linear/test_campbell_nrel5mw.py", "tests/cli/test_simulate_cli.py", "tests/mpc/test_model.py",
+                 "tests/linear/test_reduce.py", "tests/test_consistent_turbine.py", "tests/linear/test_structural_campbell.py",
+                 "tests/io/test_pybmodes_reference.py", "tests/linear/test_periodic.py", "tests/linear/test_modal.py",
+                 "tests/test_aero_damping_study.py", "tests/test_simulate.py", "tests/linear/test_roles.py")
+
+try:
+    from xdist.scheduler import LoadFileScheduling
+except ImportError:   # pytest-xdist not installed: a single process, nothing to schedule
+    LoadFileScheduling = None
+
+if LoadFileScheduling is not None:
+    class SharedBuildScheduling(LoadFileScheduling):
+        """``--dist loadfile`` with the files of SHARED_BUILDS as one unit, LONGEST_FIRST first."""
+
+        def _split_scope(self, nodeid: str) -> str:
+            path = nodeid.split("::", 1)[0]
+            return _UNIT_OF.get(path, path)
+
+        def _assign_work_unit(self, node) -> None:
+            waiting = [unit for unit in LONGEST_FIRST if unit in self.workqueue]
+            if waiting:
+                self.workqueue.move_to_end(waiting[0], last=False)
+            super()._assign_work_unit(node)
+
+    @pytest.hookimpl(tryfirst=True)
+    def pytest_xdist_make_scheduler(config, log):
+        return SharedBuildScheduling(config, log) if config.getvalue("dist") == "loadfile" else None
+
 
 @pytest.fixture(scope="session")
 def turbine():
     return load_turbine()
+
+
+_MODELS: Cache = Cache(8)
+
+
+def shared_model(turbine, preset, **options):
+    """``preset_model(turbine, preset, **options)``, built once in a test process for equal arguments
+    (turbine by value). A built model is immutable, and the library's caches of trim problems,
+    Jacobians and surfaces are keyed by the model object: the tests (and the in-process CLI runs of
+    tests/cli) that ask for the same model share what those caches hold instead of rebuilding it."""
+    return _MODELS.get((turbine, preset, options), lambda: preset_model(turbine, preset, **options))
+
+
+@pytest.fixture(scope="session", name="shared_model")
+def shared_model_fixture():
+    """The function shared_model(turbine, preset, **options) (see above)."""
+    return shared_model
+
+
+@pytest.fixture(scope="session")
+def nrel5mw_dq():
+    """The NREL 5 MW's dq model as ``wecs-ocp trim/linearize/campbell/power-curve --turbine nrel5mw`` build it."""
+    return shared_model(load_turbine("nrel5mw"), "dq", sections=None, pitch_input="angle")
 
 
 @pytest.fixture

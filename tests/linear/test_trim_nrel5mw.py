@@ -17,14 +17,13 @@ import pytest
 from wecs_ocp.errors import ParameterError
 from wecs_ocp.linear.trim import controlled_trim, operating_point
 from wecs_ocp.model.turbine import build_model
-from wecs_ocp.parameters import load_turbine
 
 RPM = 30.0 / np.pi
 
 
 @pytest.fixture(scope="module")
-def model():
-    return build_model(load_turbine("nrel5mw"), "dq")
+def model(nrel5mw_dq):
+    return nrel5mw_dq
 
 
 @pytest.fixture(scope="module")

@@ -151,11 +151,11 @@ def test_nrel5mw_refuses_pitch_voltages(nrel5mw):
         build_model(nrel5mw, "dq", pitch_input="voltage")
 
 
-def test_nrel5mw_runs_with_a_closed_energy_balance(nrel5mw):
+def test_nrel5mw_runs_with_a_closed_energy_balance(nrel5mw_dq):
     """From the controlled trim at 8 m/s, a wind step to 9 m/s with the torque command and the pitch held:
     dH/dt = port power - dissipation over the whole turbine (the generator's and actuators' source powers)."""
     from wecs_ocp.linear.trim import controlled_trim
-    m = build_model(nrel5mw, "dq")
+    m = nrel5mw_dq
     op = controlled_trim(m, 8.0)
     fast = with_options(m, aero="algebraic")
     ins = {"wind": wind.step(8.0, 9.0, 0.05, 1.0), "generator_torque_ref": op.meta["generator_torque"],
