@@ -48,7 +48,7 @@ if LoadFileScheduling is not None:
                 self.workqueue.move_to_end(waiting[0], last=False)
             super()._assign_work_unit(node)
 
-    @pytest.hookimpl(tryfirst=True)
+    @pytest.hookimpl(tryfirst=True, optionalhook=True)   # optional: a run with -p no:xdist has no such hook
     def pytest_xdist_make_scheduler(config, log):
         return SharedBuildScheduling(config, log) if config.getvalue("dist") == "loadfile" else None
 
