@@ -22,7 +22,8 @@ os.environ.setdefault("WECS_OCP_CODEGEN", "0")
 #: Test files that share a session fixture's costly build (a model and the trim problems cached on it):
 #: one work unit of the parallel run, so that one worker builds it once.
 SHARED_BUILDS = {
-    "nrel5mw dq": ("tests/cli/test_nrel5mw_cli.py", "tests/linear/test_trim_nrel5mw.py", "tests/model/test_turbine.py"),
+    "nrel5mw dq": ("tests/cli/test_nrel5mw_cli.py", "tests/linear/test_trim_nrel5mw.py", "tests/model/test_turbine.py",
+                   "tests/linear/test_reduced_nrel5mw.py"),
 }
 _UNIT_OF = {path: unit for unit, paths in SHARED_BUILDS.items() for path in paths}
 

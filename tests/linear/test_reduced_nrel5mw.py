@@ -17,7 +17,6 @@ import pytest
 from wecs_ocp.linear.campbell import campbell_wind
 from wecs_ocp.linear.surface import cached_surface, reduced_model
 from wecs_ocp.linear.trim import controlled_trim
-from wecs_ocp.model.turbine import build_model
 from wecs_ocp.parameters import load_turbine
 
 RPM = 30.0 / np.pi
@@ -34,8 +33,8 @@ def reduced(nrel):
 
 
 @pytest.fixture(scope="module")
-def full(nrel):
-    return build_model(nrel, "dq")
+def full(nrel5mw_dq):
+    return nrel5mw_dq
 
 
 @pytest.fixture(scope="module")
