@@ -146,3 +146,19 @@ def test_dq_turbine_10_s_compiled_equals_interpreted(turbine, cache):
     for n in names:
         a, b = runs[True].series[n], runs[False].series[n]
         assert np.max(np.abs(a - b)) <= 1e-4 * (np.max(np.abs(b)) + 1e-6), n
+
+
+def test_large_models_are_compiled_only_when_asked(monkeypatch):
+    """Unset, a DAE of at most AUTO_COMPILE_MAX_STATES states and algebraic variables is compiled (the
+    paper turbine's dq: 173), a larger one not (the 16-section NREL 5 MW); "1" and "0" decide for every size."""
+    from types import SimpleNamespace
+
+    from wecs_ocp.integrator import AUTO_COMPILE_MAX_STATES, codegen_default
+
+    small, large = SimpleNamespace(n_x=164, n_z=9), SimpleNamespace(n_x=AUTO_COMPILE_MAX_STATES, n_z=1)
+    monkeypatch.delenv(CODEGEN_ENV, raising=False)
+    assert codegen_default(small) and not codegen_default(large)
+    monkeypatch.setenv(CODEGEN_ENV, "1")
+    assert codegen_default(small) and codegen_default(large)
+    monkeypatch.setenv(CODEGEN_ENV, "0")
+    assert not codegen_default(small) and not codegen_default(large)

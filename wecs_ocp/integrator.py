@@ -6,7 +6,8 @@ the time since the start of the integration and of the integrator's parameters, 
 either feeds time functions (``simulate``: the parameter is the start time) or sample values
 (the plant: command and wind at both ends of the sample).
 
-The DAE's residual and its Jacobian run compiled by default: CasADi generates their C code, a C
+The DAE's residual and its Jacobian run compiled by default (for models of at most
+:data:`AUTO_COMPILE_MAX_STATES` states and algebraic variables): CasADi generates their C code, a C
 compiler builds it once per model (:func:`wecs_ocp.cache.compile_functions`, a disk cache keyed by content)
 and the integrator calls the library. Where that fails (no compiler), the integrator evaluates
 the CasADi graph itself, after one :class:`~wecs_ocp.cache.CompilerWarning`.
@@ -26,8 +27,14 @@ from .model.assembly import Dae
 
 #: Solvers: "auto" is IDAS when the DAE has algebraic variables, CVODES otherwise.
 SOLVERS = ("auto", "idas", "cvodes")
-#: Environment variable: "0" runs every integrator on the interpreted CasADi graph.
+#: Environment variable: "0" runs every integrator on the interpreted CasADi graph, "1" compiles
+#: every model; unset, a model is compiled when it has at most :data:`AUTO_COMPILE_MAX_STATES`.
 CODEGEN_ENV = "WECS_OCP_CODEGEN"
+#: The largest DAE (states plus algebraic variables) compiled when not told: the compiler's time
+#: and memory grow much faster than the model (the paper turbine's ``dq`` model, 164 states plus
+#: 9 inflow angles: about a minute; the 24-section ``dq`` model: more than 8 minutes and 4.5 GB
+#: in cc1, not finished), so larger models run interpreted unless compiling is asked for.
+AUTO_COMPILE_MAX_STATES = 250
 
 #: The compiled functions of :func:`dae_parts` that carry their Jacobian (IDAS's Newton matrix).
 DIFFERENTIATED = ("wecs_res",)
@@ -35,9 +42,13 @@ DIFFERENTIATED = ("wecs_res",)
 _COMPILED: Cache[dict[str, ca.Function] | CompileFailure] = Cache(32)
 
 
-def codegen_default() -> bool:
-    """Whether integrators run compiled when not told (:data:`CODEGEN_ENV` not "0")."""
-    return os.environ.get(CODEGEN_ENV, "1").strip() != "0"
+def codegen_default(dae: Dae) -> bool:
+    """Whether an integrator of ``dae`` runs compiled when not told: :data:`CODEGEN_ENV` "1"
+    always, "0" never, unset when the DAE has at most :data:`AUTO_COMPILE_MAX_STATES`."""
+    setting = os.environ.get(CODEGEN_ENV, "").strip()
+    if setting in ("0", "1"):
+        return setting == "1"
+    return dae.n_x + dae.n_z <= AUTO_COMPILE_MAX_STATES
 
 
 def dae_parts(dae: Dae) -> list[ca.Function]:
@@ -64,7 +75,7 @@ def compiled_parts(dae: Dae, compiled: bool | None) -> dict[str, ca.Function] | 
     """The compiled :func:`dae_parts` of ``dae`` by name (built once per model, loaded once per
     process), or None: not asked for (``compiled`` False, or None and :func:`codegen_default`
     False), or compiling failed (then after one :class:`~wecs_ocp.cache.CompilerWarning`)."""
-    if not (codegen_default() if compiled is None else compiled):
+    if not (codegen_default(dae) if compiled is None else compiled):
         return None
     def build() -> dict[str, ca.Function] | CompileFailure:
         try:
