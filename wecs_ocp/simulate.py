@@ -124,14 +124,7 @@ class _Report:
         t, x, z, h = ca.MX.sym("t"), ca.MX.sym("x", dae.n_x), ca.MX.sym("z", dae.n_z), ca.MX.sym("h", n_held)
         u = u_of_t(t, h)
         y, e = parts["wecs_report"](t, x, z, u) if parts is not None else dae.report_function(t, x, z, u, ca.MX(0, 1))
-        rows = []
-        for n in bounded:
-            if n in dae.output_names:
-                rows.append(y[dae.index("y", n)])
-            elif n in dae.state_names:
-                rows.append(x[dae.index("x", n)])
-            else:
-                raise ParameterError(f"{dae.name}: no output or state '{n}' to bound")
+        rows = _named_rows(dae, x, y, bounded, "bound")
         outs = [u, y[keep] if keep else ca.MX(0, 1), ca.vertcat(*rows) if rows else ca.MX(0, 1), e]
         self.fn = ca.Function("report", [t, x, z, h], [ca.densify(o) for o in outs])
         self.sizes = (dae.n_u, len(keep), len(bounded), 1)
@@ -186,11 +179,14 @@ class _Report:
         return [np.hstack(blocks) for blocks in self.blocks]
 
 
-def _rows_function(dae: Dae, names: list[str], parts: Mapping[str, ca.Function] | None) -> ca.Function:
-    """(t, x, z, u) -> the DAE outputs or states ``names`` (one column per time when mapped); the
-    outputs from the compiled report when ``parts`` are given."""
-    t, x, z, u = ca.MX.sym("t"), ca.MX.sym("x", dae.n_x), ca.MX.sym("z", dae.n_z), ca.MX.sym("u", dae.n_u)
-    y = parts["wecs_report"](t, x, z, u)[0] if parts is not None else dae.output_function(t, x, z, u, ca.MX(0, 1))
+def _named_rows(dae: Dae, x: ca.MX, y: ca.MX, names: list[str], what: str) -> list[ca.MX]:
+    """The DAE outputs (of ``y``) or states (of ``x``) named ``names``, in order.
+
+    Raises
+    ------
+    ParameterError
+        A name that is neither (``what``: what the rows are for, in the message).
+    """
     rows = []
     for n in names:
         if n in dae.output_names:
@@ -198,7 +194,16 @@ def _rows_function(dae: Dae, names: list[str], parts: Mapping[str, ca.Function] 
         elif n in dae.state_names:
             rows.append(x[dae.index("x", n)])
         else:
-            raise ParameterError(f"{dae.name}: no output or state '{n}' to measure or bound")
+            raise ParameterError(f"{dae.name}: no output or state '{n}' to {what}")
+    return rows
+
+
+def _rows_function(dae: Dae, names: list[str], parts: Mapping[str, ca.Function] | None) -> ca.Function:
+    """(t, x, z, u) -> the DAE outputs or states ``names`` (one column per time when mapped); the
+    outputs from the compiled report when ``parts`` are given."""
+    t, x, z, u = ca.MX.sym("t"), ca.MX.sym("x", dae.n_x), ca.MX.sym("z", dae.n_z), ca.MX.sym("u", dae.n_u)
+    y = parts["wecs_report"](t, x, z, u)[0] if parts is not None else dae.output_function(t, x, z, u, ca.MX(0, 1))
+    rows = _named_rows(dae, x, y, names, "measure or bound")
     return ca.Function("rows", [t, x, z, u], [ca.vertcat(*rows) if rows else ca.MX(0, 1)])
 
 
