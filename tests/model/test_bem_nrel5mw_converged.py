@@ -9,7 +9,8 @@ twist and polar leaves the blade's geometry as it was and makes both rules conve
 integral: the rotor coefficients then agree within 1 % over tip-speed ratio 3..12 and pitch -1..25
 deg. Measured, worst relative error where |value| >= 0.05 (Cp, Ct): 18 sections 1.46 %, 1.35 %; 36
 sections 0.77 %, 0.72 %; 72 (the test) 0.40 %, 0.36 %; 144 sections 0.19 %, 0.17 %: first order in
-the section length, as the end segments of the trapezoid with zero load at the tip are.
+the section length, as the end segments of the trapezoid with zero load at the tip are
+(``PYTHONPATH=$PWD python tests/model/test_bem_nrel5mw_converged.py`` prints them).
 """
 from __future__ import annotations
 
@@ -72,3 +73,22 @@ def test_rotor_coefficients_agree_with_ccblade_within_one_percent(refined: dict[
     assert _worst(ours.ct, runs["ct"]) < 0.01
     small = np.abs(runs["cp"]) < NEAR_ZERO
     assert np.max(np.abs(ours.cp[small] - runs["cp"][small]), initial=0.0) < 2e-3
+
+
+def main() -> None:
+    """Print the worst Cp and Ct errors against CCBlade on the blade split into 1, 2, 4 and 8 x 18 sections
+    (``PYTHONPATH=$PWD python tests/model/test_bem_nrel5mw_converged.py`` from the project root)."""
+    def missing(reason: str) -> None:
+        raise SystemExit(reason)
+
+    CCBlade, base = _ccblade(missing), _turbine(_deck(missing))
+    for k in (1, 2, 4, 8):
+        turbine = _split(base, k)
+        runs = _run_ccblade(CCBlade, turbine)
+        ours = _ours(turbine, runs)
+        print(f"{turbine.blade.n_sections:4d} sections: Cp {100 * _worst(ours.cp, runs['cp']):.2f} %, "
+              f"Ct {100 * _worst(ours.ct, runs['ct']):.2f} %")
+
+
+if __name__ == "__main__":
+    main()
