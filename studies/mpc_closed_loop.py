@@ -55,7 +55,7 @@ from wecs_ocp.linear.surface import reference_wind
 from wecs_ocp.mpc.closed_loop import ClosedLoopResult, ClosedLoopSettings
 from wecs_ocp.mpc.model import control_model
 from wecs_ocp.mpc.plots import plot_time_series
-from wecs_ocp.parameters import Turbine, shipped_turbines
+from wecs_ocp.parameters import shipped_turbines
 
 OUT = Path(__file__).parent / "out"
 #: the mean winds of the study about the reference wind (m/s): just above rated, the reference, well above
@@ -158,12 +158,13 @@ def main(argv: list[str] | None = None) -> int:
     sweep_file = write_sweep(args.out, turbine_file, settings, winds, seeds, args.controllers)
     sweep = load_sweep(sweep_file)
     summary = run_sweep(sweep, workers=args.workers, progress=_reporter(sweep))
-    rows = _rows(sweep)
-    write_tables(rows, args.out)
+    done = _finished(sweep)   # every stored run, read once
+    write_tables(_rows(done), args.out)
+    params = control_model(turbine).params   # the servo's limits and the rated power, for the figures
     for mean in winds:
-        first = {r["controller"]: r for r in _finished(sweep) if r["mean_wind"] == mean and r["seed"] == seeds[0]}
+        first = {r["controller"]: r for r in done if r["mean_wind"] == mean and r["seed"] == seeds[0]}
         if first:
-            plot_time_series({c: _as_result(r, turbine) for c, r in first.items()}, args.out, stem=f"mpc_closed_loop_{mean:g}ms")
+            plot_time_series({c: _as_result(r, params) for c, r in first.items()}, args.out, stem=f"mpc_closed_loop_{mean:g}ms")
     print(f"written: {args.out / 'mpc_closed_loop.csv'}, {args.out / 'mpc_closed_loop_summary.csv'} and figures "
           f"({summary.cases_done} runs now, {summary.cases_skipped} from before, {summary.cases_failed} failed; "
           f"the runs in {sweep.results_dir})")
@@ -228,21 +229,21 @@ def _finished(sweep: Sweep) -> list[dict]:
     return out
 
 
-def _rows(sweep: Sweep) -> list[dict]:
-    """One table row per finished run (the time series left out)."""
+def _rows(done: list[dict]) -> list[dict]:
+    """One table row per finished run (:func:`_finished`; the time series left out)."""
     keep = ("mean_wind", "seed", "controller", "preview", "solver", "plant", "dynamic_inflow", "dynamic_stall",
             "gravity", "full_field")
     rows = []
-    for r in _finished(sweep):
+    for r in done:
         metrics = {k: v for k, v in r.items() if k not in keep and k not in ("series", "t_end", "ti", "horizon_steps",
                                                                            "collocation_degree")}
         rows.append({"mean_wind_m_s": r["mean_wind"], **{k: r[k] for k in keep[1:]}, **metrics})
     return rows
 
 
-def _as_result(run: dict, turbine: Turbine) -> ClosedLoopResult:
-    """A stored run with its time series as a ClosedLoopResult, for the figures."""
-    p = _limits(turbine)
+def _as_result(run: dict, p: dict) -> ClosedLoopResult:
+    """A stored run with its time series as a ClosedLoopResult, for the figures (``p``: the control
+    model's params)."""
     data = {k: np.asarray(v, dtype=float) for k, v in run["series"].items()}
     settings = ClosedLoopSettings(plant="model" if run["plant"] == "model" else "dq",
                                   preview=CONTROLLERS[run["controller"]][1])
@@ -251,10 +252,6 @@ def _as_result(run: dict, turbine: Turbine) -> ClosedLoopResult:
                             limits={k: p[k] for k in ("voltage_limit", "current_limit", "pitch_min", "pitch_max",
                                                       "pitch_rate_limit")},
                             rated_power=p["rated_power"])
-
-
-def _limits(turbine: Turbine) -> dict:
-    return control_model(turbine).params
 
 
 if __name__ == "__main__":
