@@ -214,12 +214,33 @@ def test_guards_on_matrices_and_mappings() -> None:
 
 # ---- CI runs the README's set-up ------------------------------------------------------------------
 ROOT = Path(__file__).resolve().parents[1]
-README_SETUP = ['pip install ".[test]" && wecs-ocp paper --out paper-report', "python -m pytest -q"]
+README_SETUP = ['pip install -c constraints.txt ".[test]" && wecs-ocp paper --out paper-report', "python -m pytest -q"]
 
 
 def test_ci_runs_the_readme_set_up_commands() -> None:
     """.ci/run runs the two commands of the README's set-up block verbatim: the install must bring
-    the test extra (pytest, ruff and the CCBlade reference) for the second to test what CI requires."""
+    the test extra (pytest, ruff and the CCBlade reference) for the second to test what CI requires,
+    at the versions of constraints.txt."""
     out = subprocess.run(["bash", str(ROOT / ".ci" / "run"), "--print-setup"], capture_output=True, text=True,
                          check=True, timeout=30)
     assert out.stdout.splitlines() == README_SETUP
+
+
+def test_the_constraints_pin_every_dependency_the_figures_rest_on() -> None:
+    """constraints.txt pins (==) each core dependency and the independent references, within pyproject's ranges."""
+    import tomllib
+
+    from packaging.requirements import Requirement
+
+    pins = {}
+    for line in (ROOT / "constraints.txt").read_text().splitlines():
+        if line.strip() and not line.startswith("#"):
+            name, _, version = line.partition("==")
+            assert version, f"constraints.txt: {line!r} is not a pin (NAME==VERSION)"
+            pins[name.lower().replace("_", "-")] = version
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    for spec in project["dependencies"] + project["optional-dependencies"]["test"]:
+        req = Requirement(spec)
+        name = req.name.lower().replace("_", "-")
+        assert name in pins, f"constraints.txt pins no version of {name}"
+        assert req.specifier.contains(pins[name]), f"constraints.txt: {name}=={pins[name]} outside pyproject's {req.specifier}"
