@@ -10,7 +10,7 @@ or "value / peer", a growth that should stay below it). ``value`` and ``peer_val
 in the same run, so the ratio is meaningful on any machine; the absolute times are not.
 
 Modules without their own ``run``: ``bench_bem`` and ``bench_generator`` are adapted here (their
-``main`` is run with its printed timings parsed), ``bench_simulate`` through its row functions;
+``main`` is run with its printed timings parsed), ``bench_simulate`` through its row functions (both turbines);
 any other is run as a script in a subprocess (with ``--quick`` if it accepts it) and every
 printed line with "ratio ... N" ("ratio a / b = N", "ratio: N", "ratio N") becomes a figure. A
 module that fails is reported with its error; the others still run.
@@ -19,8 +19,10 @@ Against the previous figures: ``benchmarks/previous.json`` (committed) is the re
 table was made from; each figure of this run is shown beside its previous ratio (the same bench
 and name) and the change. ``--save-previous`` makes this run the new previous report;
 ``--docs FILE`` writes the table into FILE between the lines ``<!-- benchmarks:start -->`` and
-``<!-- benchmarks:end -->`` (docs/benchmarks.md carries them), so the published table is always a
-report's, never typed by hand.
+``<!-- benchmarks:end -->`` (docs/benchmarks.md carries them), and the figures that have a target,
+with whether each is met, between ``<!-- benchmark-targets:start -->`` and
+``<!-- benchmark-targets:end -->`` (the README carries them): a file takes whichever pairs it
+carries, so the published tables are always a report's, never typed by hand.
 """
 from __future__ import annotations
 
@@ -44,6 +46,7 @@ from typing import Any
 HERE = Path(__file__).resolve().parent
 PREVIOUS = HERE / "previous.json"
 MARK_START, MARK_END = "<!-- benchmarks:start -->", "<!-- benchmarks:end -->"
+TARGETS_START, TARGETS_END = "<!-- benchmark-targets:start -->", "<!-- benchmark-targets:end -->"
 KEYS = ("name", "value", "peer", "peer_value", "ratio", "target", "unit")
 SPEEDUP, GROWTH = "peer / value", "value / peer"
 _NUMBER = r"([-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?)"
@@ -115,7 +118,7 @@ def _bench_generator(mod: ModuleType, quick: bool) -> list[dict[str, Any]]:
 
 def _bench_simulate(mod: ModuleType, quick: bool) -> list[dict[str, Any]]:
     rows = []
-    for row in mod.preset_timings(quick):   # wall time against real time: the peer is the simulated time
+    for row in mod.preset_timings(quick) + mod.nrel5mw_timings(quick):   # against real time: the simulated seconds
         rows.append(figure(row["name"], row["value"], "s", "real time (the simulated seconds)",
                            row["value"] * row["realtime_factor"], target=row.get("target")))
     rows.append(mod.ivp_comparison(10.0 if quick else 30.0))
@@ -202,20 +205,42 @@ def with_previous(report: dict[str, Any], previous: dict[str, Any] | None) -> di
     return {**report, "figures": figures, "previous_date": (previous or {}).get("date")}
 
 
-def write_docs(path: Path, table: str) -> None:
-    """Replace the lines between the benchmark markers of ``path`` with ``table``.
+def _marked(text: str, start: str, end: str) -> bool:
+    return start in text and end in text
+
+
+def check_docs(path: Path) -> str | None:
+    """Why ``path`` cannot take a report's tables (missing, or neither marker pair), or None."""
+    text = path.read_text(encoding="utf-8") if path.is_file() else ""
+    if _marked(text, MARK_START, MARK_END) or _marked(text, TARGETS_START, TARGETS_END):
+        return None
+    return (f"--docs {path}: expected a file with the lines {MARK_START} and {MARK_END} (the full table) or "
+            f"{TARGETS_START} and {TARGETS_END} (the targets)")
+
+
+def _replace_between(text: str, start: str, end: str, table: str) -> str:
+    head, rest = text.split(start, 1)
+    return f"{head}{start}\n{table}{end}{rest.split(end, 1)[1]}"
+
+
+def write_docs(path: Path, table: str, targets: str | None = None) -> None:
+    """Replace the lines between the benchmark markers of ``path`` with ``table``, and those between the
+    target markers with ``targets``.
 
     Raises
     ------
     SystemExit
         The file or its markers are missing (the message says which).
     """
-    text = path.read_text(encoding="utf-8") if path.is_file() else None
-    if text is None or MARK_START not in text or MARK_END not in text:
-        raise SystemExit(f"--docs {path}: expected a file with the lines {MARK_START} and {MARK_END}")
-    head, rest = text.split(MARK_START, 1)
-    tail = rest.split(MARK_END, 1)[1]
-    path.write_text(f"{head}{MARK_START}\n{table}{MARK_END}{tail}", encoding="utf-8")
+    why = check_docs(path)
+    if why:
+        raise SystemExit(why)
+    text = path.read_text(encoding="utf-8")
+    if _marked(text, MARK_START, MARK_END):
+        text = _replace_between(text, MARK_START, MARK_END, table)
+    if targets is not None and _marked(text, TARGETS_START, TARGETS_END):
+        text = _replace_between(text, TARGETS_START, TARGETS_END, targets)
+    path.write_text(text, encoding="utf-8")
 
 
 def markdown(report: dict[str, Any]) -> str:
@@ -242,6 +267,20 @@ def markdown(report: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def targets_table(report: dict[str, Any]) -> str:
+    """The figures with a target: the ratio against it and whether it is met (the README's table)."""
+    lines = [f"Measured by `python -m benchmarks` ({report['date']}, {report['machine']['cores']} cores); "
+             "each ratio against a peer measured in the same run.", "",
+             "| figure | ratio | target | met |", "|---|---|---|---|"]
+    for row in report["figures"]:
+        if not row.get("target"):
+            continue
+        growth = row.get("ratio_is") == GROWTH
+        ok = {True: "yes", False: "**no**", None: ""}[met(row)]
+        lines.append(f"| {row['name']} | {_num(row['ratio'])} | {'<=' if growth else '>='} {_num(row['target'])} | {ok} |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="short runs (fewer repeats, shorter simulations)")
@@ -252,13 +291,14 @@ def main(argv: list[str] | None = None) -> int:
                         help="the report to compare with (default benchmarks/previous.json)")
     parser.add_argument("--save-previous", action="store_true", help="make this run's report the previous one")
     parser.add_argument("--docs", nargs="+", default=[], metavar="FILE",
-                        help="write the table into these files, between their benchmark markers")
+                        help="write the tables into these files, between their benchmark markers (docs/benchmarks.md: "
+                             "the full table; README.md: the targets)")
     args = parser.parse_args(argv)
     docs = [Path(d) for d in args.docs]
     for path in docs:   # before any bench: a wrong file fails at once
-        text = path.read_text(encoding="utf-8") if path.is_file() else ""
-        if MARK_START not in text or MARK_END not in text:
-            parser.error(f"--docs {path}: expected a file with the lines {MARK_START} and {MARK_END}")
+        why = check_docs(path)
+        if why:
+            parser.error(why)
     previous_path = Path(args.previous)
     previous = json.loads(previous_path.read_text(encoding="utf-8")) if previous_path.is_file() else None
     names = discover()
@@ -289,7 +329,7 @@ def main(argv: list[str] | None = None) -> int:
     table = markdown(with_previous(report, previous))
     (out / "report.md").write_text(table, encoding="utf-8")
     for path in docs:
-        write_docs(path, table)
+        write_docs(path, table, targets_table(report))
     if args.save_previous:
         previous_path.write_text(text, encoding="utf-8")
     print(table)

@@ -3,7 +3,18 @@ from __future__ import annotations
 
 import pytest
 
-from benchmarks.report import MARK_END, MARK_START, figure, main, markdown, with_previous, write_docs
+from benchmarks.report import (
+    MARK_END,
+    MARK_START,
+    TARGETS_END,
+    TARGETS_START,
+    figure,
+    main,
+    markdown,
+    targets_table,
+    with_previous,
+    write_docs,
+)
 
 
 def _report(ratio: float) -> dict:
@@ -36,3 +47,16 @@ def test_a_docs_file_without_markers_is_refused_before_any_bench(tmp_path, capsy
     assert exc.value.code == 2
     assert "expected a file with the lines" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_a_readme_gets_the_targets_and_whether_each_is_met(tmp_path):
+    """Only the figures with a target, with a met/not-met column that follows the ratio."""
+    report = _report(3.0)
+    report["figures"].append({"bench": "bench_x", **figure("untargeted", 1.0, "s", "peer", 5.0)})
+    report["figures"].append({"bench": "bench_x", **figure("slow one", 1.0, "s", "peer", 1.5, target=2.0)})
+    page = tmp_path / "README.md"
+    page.write_text(f"intro\n{TARGETS_START}\nold\n{TARGETS_END}\nrest\n")
+    write_docs(page, markdown(report), targets_table(report))
+    text = page.read_text()
+    assert "| solve | 3 | >= 2 | yes |" in text and "| slow one | 1.5 | >= 2 | **no** |" in text
+    assert "untargeted" not in text and text.startswith("intro\n") and text.endswith("rest\n")
