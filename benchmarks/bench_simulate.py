@@ -17,12 +17,19 @@
    (rtol = atol = 1e-6) and the same output grid; the accuracy of each against an IDAS reference
    at 1e-9.
 
-Targets (2 cores): paper >= 20x real time, dq >= 200x, IDAS >= 3x faster than solve_ivp.
+4. The NREL 5 MW's full flexible model (``dq``: 16 blade sections, 483 states) under its ROSCO-like
+   law, a wind step from 13 to 14 m/s (10 s; 2 s with --quick), interpreted, and compiled too in the
+   full run (its compile, minutes once per model and cached, is timed apart: models this large are
+   not compiled by default, ``wecs_ocp.codegen``).
+
+Targets (2 cores): paper >= 20x real time, dq >= 200x, the NREL 5 MW >= 50x, IDAS >= 3x faster
+than solve_ivp.
 """
 from __future__ import annotations
 
 import argparse
 import time
+from dataclasses import replace
 
 import casadi as ca
 import numpy as np
@@ -33,12 +40,33 @@ from wecs_ocp.integrator import dae_integrator, runs_compiled
 from wecs_ocp.linear.surface import preset_model
 from wecs_ocp.linear.trim import operating_point, steady_state
 from wecs_ocp.model.turbine import build_model, with_options
-from wecs_ocp.scenarios import run, scenario_wind
+from wecs_ocp.scenarios import VS_LOOP_OPTIONS, run, scenario_wind
 from wecs_ocp.simulate import SimulationOptions
 
-TARGETS = {"paper": 20.0, "dq": 200.0}
+TARGETS = {"paper": 20.0, "dq": 200.0, "nrel5mw": 50.0}
 #: The states compared between runs: rotor and generator speed, tower-top and blade-tip motion.
 KEYS = ("hub.omega", "generator.omega_m", "tower.fa.v4", "blade1.flap.v3", "blade1.edge.v3")
+
+
+def _timing_row(name: str, r, t_end: float, target: float, compiled: bool, compile_s: float | None, **extra) -> dict:
+    """One timed run's figures from IDAS's counters (``r`` a :class:`~wecs_ocp.scenarios.Run`)."""
+    m = r.series.meta
+    evals = m["residual_evaluations"] + m["quadrature_evaluations"]
+    in_functions = m["residual_time_s"] + m["quadrature_time_s"] + m["jacobian_time_s"]
+    return {"name": name, "compiled": compiled, "value": r.wall_time_s, "unit": "s",
+            "realtime_factor": t_end / r.wall_time_s, "target": target, "compile_s": compile_s if compiled else None,
+            "steps_per_s": m["integrator_steps"] / t_end, "residuals_per_s": evals / t_end,
+            "jacobians_per_s": m["jacobian_evaluations"] / t_end,
+            "residual_us": 1e6 * (m["residual_time_s"] + m["quadrature_time_s"]) / max(evals, 1),
+            "jacobian_us": 1e6 * m["jacobian_time_s"] / max(m["jacobian_evaluations"], 1),
+            "share": in_functions / r.wall_time_s, **extra}
+
+
+def _compile(model) -> float:
+    """Seconds to compile the simulation's DAE (or load it from the cache)."""
+    start = time.perf_counter()
+    runs_compiled(with_options(model, aero="algebraic").dae, True)
+    return time.perf_counter() - start
 
 
 def preset_timings(quick: bool) -> list[dict]:
@@ -46,24 +74,30 @@ def preset_timings(quick: bool) -> list[dict]:
     rows = []
     for preset, t_end in (("dq", 100.0), ("paper", 0.5 if quick else 2.0)):
         model = preset_model(turbine, preset)
-        start = time.perf_counter()
-        runs_compiled(with_options(model, aero="algebraic").dae, True)   # the compile (or the cache's load)
-        compile_s = time.perf_counter() - start
+        compile_s = _compile(model)
         for compiled in (False, True):
             r = run(turbine, scenario_wind("paper-constant", turbine), model=model, t_end=t_end,
                     dt=0.002 if preset == "paper" else 0.01, options=SimulationOptions(compiled=compiled))
-            m = r.series.meta
-            evals = m["residual_evaluations"] + m["quadrature_evaluations"]
-            in_functions = m["residual_time_s"] + m["quadrature_time_s"] + m["jacobian_time_s"]
-            rows.append({"name": f"paper-constant, preset {preset} ({t_end:g} s), {'compiled' if compiled else 'interpreted'}",
-                         "preset": preset, "compiled": compiled, "value": r.wall_time_s, "unit": "s",
-                         "realtime_factor": t_end / r.wall_time_s, "target": TARGETS[preset],
-                         "compile_s": compile_s if compiled else None,
-                         "steps_per_s": m["integrator_steps"] / t_end, "residuals_per_s": evals / t_end,
-                         "jacobians_per_s": m["jacobian_evaluations"] / t_end,
-                         "residual_us": 1e6 * (m["residual_time_s"] + m["quadrature_time_s"]) / max(evals, 1),
-                         "jacobian_us": 1e6 * m["jacobian_time_s"] / max(m["jacobian_evaluations"], 1),
-                         "share": in_functions / r.wall_time_s})
+            rows.append(_timing_row(f"paper-constant, preset {preset} ({t_end:g} s), "
+                                    f"{'compiled' if compiled else 'interpreted'}", r, t_end, TARGETS[preset], compiled,
+                                    compile_s, preset=preset))
+    return rows
+
+
+def nrel5mw_timings(quick: bool) -> list[dict]:
+    """The NREL 5 MW's ``dq`` model under its ROSCO-like law, 13 -> 14 m/s: interpreted, and compiled in the full run."""
+    turbine = load_turbine("nrel5mw")
+    model = preset_model(turbine, "dq")
+    t_end = 2.0 if quick else 10.0
+    step = wind.step(13.0, 14.0, 1.0, t_end, rise=1.0)
+    rows = []
+    for compiled in (False,) if quick else (False, True):
+        compile_s = _compile(model) if compiled else None
+        r = run(turbine, step, model=model, t_end=t_end, dt=0.05, controller="baseline",
+                options=replace(VS_LOOP_OPTIONS, compiled=compiled))
+        rows.append(_timing_row(f"NREL 5 MW, dq ({model.dae.n_x} states), ROSCO-like law, 13 -> 14 m/s "
+                                f"({t_end:g} s), {'compiled' if compiled else 'interpreted'}", r, t_end,
+                                TARGETS["nrel5mw"], compiled, compile_s, preset="nrel5mw"))
     return rows
 
 
@@ -136,7 +170,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="shorter runs")
     args = ap.parse_args()
-    rows = preset_timings(args.quick)
+    rows = preset_timings(args.quick) + nrel5mw_timings(args.quick)
     for row in rows:
         compile_note = f"; compile {row['compile_s']:.1f} s once" if row["compile_s"] is not None else ""
         print(f"{row['name']:<48} wall {row['value']:7.2f} s  {row['realtime_factor']:7.2f}x real time "
