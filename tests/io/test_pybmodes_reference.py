@@ -6,7 +6,18 @@ pyBmodes builds the blade two ways: ElastoDyn-compatible (``elastodyn_compatible
 structural twist zeroed, flap and edge uncoupled) and with the structural twist kept (``False``: flap and
 edge bending coupled through the turning principal axes), the reference of our ``principal_axes =
 "rotating"`` blade. ``python tests/io/test_pybmodes_reference.py`` prints our blade's figures against it
-at 16, 24, 32 and 48 sections.
+at 16, 24, 32 and 48 sections, and our tower's against pyBmodes' with the same tower-top body.
+
+The tower is compared with both codes given the same tower-top body: the rotor-nacelle assembly as one
+rigid body (nacelle, hub and the blades' distributed mass with precone, overhang and shaft tilt), from the
+deck, its mass and its tilt and roll inertias about the tower top (:func:`rigid_rna_body`). pyBmodes'
+``Tower.from_elastodyn`` builds its own body with the blades as a point mass at the rotor apex (no rotor
+inertia); the rigid assembly is the body a clamped tower with a rigid rotor-nacelle assembly carries, as in
+pyBmodes' own BModes-format NREL 5 MW tower sample (ixx 4.37e7, iyy 2.35e7 kg m^2) and its WindIO rigid-rotor
+assembly. Neither code carries the static moment of the body's centre of mass 1.97 m above the top: our
+tower's body sits at its top node, and pyBmodes' clamped-tower path takes the tip mass's ``cm_axial`` as a
+transverse lever arm, so the body goes to both as a point body (``cm_axial = 0``) with its inertias about
+the tower top.
 """
 import os
 import shutil
@@ -67,8 +78,77 @@ def pybmodes_figures(deck_folder: Path, tmp: Path) -> dict[str, dict[str, float]
             if not compatible:
                 out["tip_ratio_parked_twisted"] = _tip_ratios(parked.shapes)
         tower = Tower.from_elastodyn(deck_folder / ED).run(n_modes=8)
+        rigid = pybmodes_tower(deck_folder, rigid_rna_body(deck_folder)).run(n_modes=8)
     out["tower"] = _families(tower.shapes, "fa", "ss")
+    out["tower_rigid_rna"] = _families(rigid.shapes, "fa", "ss")
     return out
+
+
+def rigid_rna_body(deck_folder: Path) -> dict[str, float]:
+    """The rotor-nacelle assembly as one rigid body, from the deck's ElastoDyn files (read by pyBmodes'
+    reader): ``mass`` (kg), centre of mass ``cm_x`` (downwind), ``cm_z`` (up) from the tower top (m), and
+    its inertias about the tower top (kg m^2), ``tilt`` about the lateral axis (fore-aft bending), ``roll``
+    about the downwind axis (side-side) and ``yaw``.
+
+    Frame x downwind, y lateral, z up, at the tower top. Nacelle: NacMass + YawBrMass at (NacCMxn, NacCMyn,
+    NacCMzn), its own inertia about its centre of mass NacYIner - m (NacCMxn^2 + NacCMyn^2) about every
+    axis (ElastoDyn gives the yaw inertia only; the assumption of the shipped turbine file's
+    ``nacelle.tilt_inertia``). Shaft axis e = (cos ShftTilt, 0, sin ShftTilt), apex at OverHang e +
+    Twr2Shft z (ElastoDyn's convention: the hub height TowerHt + Twr2Shft + OverHang sin ShftTilt). Hub:
+    HubMass at apex + HubCM e, HubIner about e and half of it about the diameters. Blades: NumBl lines of
+    BMassDen AdjBlMs from HubRad to TipRad along the coned blade axes (PreCone), summed as point masses
+    (ElastoDyn's blade has no section rotary inertia); for NumBl >= 3 the tensor does not depend on the
+    azimuth.
+    """
+    import math
+
+    from pybmodes.io.elastodyn_reader import read_elastodyn_blade, read_elastodyn_main
+
+    m = read_elastodyn_main(deck_folder / ED)
+    b = read_elastodyn_blade(deck_folder / m.bld_file[0])
+    bodies = []   # (mass, position, own inertia tensor about its centre of mass)
+    m_nac = m.nac_mass + m.yaw_br_mass
+    r_nac = np.array([m.nac_cm_xn, m.nac_cm_yn, m.nac_cm_zn])
+    bodies.append((m_nac, r_nac, (m.nac_y_iner - m_nac * (r_nac[0] ** 2 + r_nac[1] ** 2)) * np.eye(3)))
+    tilt = math.radians(m.shft_tilt)
+    e = np.array([math.cos(tilt), 0.0, math.sin(tilt)])
+    apex = m.overhang * e + np.array([0.0, 0.0, m.twr2shft])
+    axial = np.outer(e, e)
+    bodies.append((m.hub_mass, apex + m.hub_cm * e, m.hub_iner * axial + 0.5 * m.hub_iner * (np.eye(3) - axial)))
+    s = np.linspace(0.0, 1.0, 2001)
+    length = m.tip_rad - m.hub_rad
+    weights = np.full(s.size, length / (s.size - 1))
+    weights[[0, -1]] *= 0.5   # the trapezoidal rule along the span
+    dm = np.interp(s, b.bl_fract, b.b_mass_den * b.adj_bl_ms) * weights
+    lateral = np.array([0.0, 1.0, 0.0])
+    up = np.cross(e, lateral)
+    cone = math.radians(m.pre_cone[0])
+    for k in range(m.num_bl):
+        psi = 2.0 * math.pi * k / m.num_bl
+        axis = math.cos(cone) * (math.cos(psi) * up + math.sin(psi) * lateral) + math.sin(cone) * e
+        for mi, ri in zip(dm, m.hub_rad + s * length, strict=True):
+            bodies.append((mi, apex + ri * axis, np.zeros((3, 3))))
+    mass = sum(mi for mi, _, _ in bodies)
+    cm = sum(mi * r for mi, r, _ in bodies) / mass
+    inertia = sum(own + mi * (r @ r * np.eye(3) - np.outer(r, r)) for mi, r, own in bodies)
+    return {"mass": float(mass), "cm_x": float(cm[0]), "cm_z": float(cm[2]), "tilt": float(inertia[1, 1]),
+            "roll": float(inertia[0, 0]), "yaw": float(inertia[2, 2])}
+
+
+def pybmodes_tower(deck_folder: Path, body: dict[str, float]):
+    """pyBmodes' tower of the deck carrying ``body`` (:func:`rigid_rna_body`) as a point body at the tower
+    top. pyBmodes (1.19) adds the tip mass's ``ixx`` to the rotation of the family it reports as
+    ``flap_disp`` (the fore-aft of its ElastoDyn mode-shape fits) and ``iyy`` to ``lag_disp``'s
+    (side-side): the tilt inertia goes in ``ixx``, the roll inertia in ``iyy``
+    (:func:`test_pybmodes_puts_the_tip_inertias_on_the_families_we_read`)."""
+    from pybmodes.io.bmi import TipMassProps
+    from pybmodes.models import Tower
+
+    tower = Tower.from_elastodyn(deck_folder / ED)
+    # the tip-mass override pyBmodes' Tower.from_windio docstring names
+    tower._bmi.tip_mass = TipMassProps(mass=body["mass"], cm_offset=0.0, cm_axial=0.0, ixx=body["tilt"], iyy=body["roll"],
+                                       izz=body["yaw"], ixy=0.0, izx=0.0, iyz=0.0)
+    return tower
 
 
 @pytest.fixture(scope="module")
@@ -79,7 +159,7 @@ def figures(deck_folder, tmp_path_factory):
 def test_pybmodes_figures_are_pinned(figures):
     tol = REFS["pybmodes"]["tolerance_rel"]
     for group in ("blade_parked", "blade_rated", "blade_parked_twisted", "blade_rated_twisted", "tip_ratio_parked_twisted",
-                  "tower"):
+                  "tower", "tower_rigid_rna"):
         for name, value in REFS["pybmodes"][group].items():
             assert figures[group][name] == pytest.approx(value, rel=tol), (group, name)
 
@@ -121,7 +201,6 @@ def test_our_model_matches_pybmodes(figures):
     """The shipped blade (16 sections, principal axes turning with the structural twist) against pyBmodes
     with the twist."""
     from wecs_ocp.model.structure.blade import blade_modes
-    from wecs_ocp.model.structure.tower import tower_modes
 
     t = _shipped_turbine()
     assert t.blade.principal_axes == "rotating"
@@ -132,10 +211,6 @@ def test_our_model_matches_pybmodes(figures):
         for (name, label), key in zip(BLADE_MODES, ("tolerance_blade1_rel", "tolerance_blade1_rel", "tolerance_blade2_rel"),
                                       strict=True):
             assert ours[label] == pytest.approx(figures[group][name], rel=tol[key]), (group, name)
-    r = tower_modes(t)
-    ours = dict(zip(r.names, r.frequencies_hz, strict=True))
-    for name, label in (("fa1", "tower 1st fore-aft"), ("ss1", "tower 1st side-side")):
-        assert ours[label] == pytest.approx(figures["tower"][name], rel=tol["tolerance_tower1_rel"]), name
 
 
 def turbine_with_sections(sections: int, folder: Path):
@@ -185,23 +260,81 @@ def test_our_converged_blade_matches_pybmodes_with_its_twist(figures, tmp_path):
         assert ratio == pytest.approx(figures["tip_ratio_parked_twisted"][name], rel=tol["tip_ratio"]), name
 
 
-@pytest.mark.xfail(strict=True, reason="the model's tower-top body carries the rigid rotor's half polar inertia; "
-                   "pyBmodes lumps the blades at the apex (see nrel5mw_modal_references.toml [model])")
-def test_our_tower_second_mode_matches_pybmodes(figures):
+TOWER_MODES = (("fa1", "tower 1st fore-aft"), ("fa2", "tower 2nd fore-aft"), ("ss1", "tower 1st side-side"),
+               ("ss2", "tower 2nd side-side"))
+
+
+def our_tower_figures(t, body: dict[str, float], sections: int | None = None) -> dict[str, float]:
+    """Our tower's 1st and 2nd fore-aft and side-side frequencies (Hz) carrying ``body`` (:func:`rigid_rna_body`)."""
     from wecs_ocp.model.structure.tower import tower_modes
 
-    t = _shipped_turbine()
-    r = tower_modes(t)
+    r = tower_modes(t, sections, top_mass=body["mass"], top_inertia=body["tilt"], top_inertia_ss=body["roll"])
     ours = dict(zip(r.names, r.frequencies_hz, strict=True))
-    assert ours["tower 2nd fore-aft"] == pytest.approx(figures["tower"]["fa2"], rel=0.07)
+    return {name: float(ours[label]) for name, label in TOWER_MODES}
+
+
+def test_pybmodes_puts_the_tip_inertias_on_the_families_we_read(deck_folder):
+    """pyBmodes' tip-mass ``ixx`` lowers the 2nd mode of the family it reports as ``flap_disp`` only, ``iyy``
+    that of ``lag_disp`` only (the mapping :func:`pybmodes_tower` relies on)."""
+    point = {"mass": 3.5e5, "tilt": 0.0, "roll": 0.0, "yaw": 0.0}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        f = {k: _families(pybmodes_tower(deck_folder, {**point, k: 2.0e7}).run(n_modes=8).shapes, "fa", "ss")
+             for k in ("tilt", "roll")}
+        f0 = _families(pybmodes_tower(deck_folder, point).run(n_modes=8).shapes, "fa", "ss")
+    assert f0["fa2"] == pytest.approx(f0["ss2"], rel=1e-4)   # the deck's tower is axisymmetric
+    assert f["tilt"]["fa2"] < 0.8 * f0["fa2"] and f["tilt"]["ss2"] == pytest.approx(f0["ss2"], rel=1e-4)
+    assert f["roll"]["ss2"] < 0.8 * f0["ss2"] and f["roll"]["fa2"] == pytest.approx(f0["fa2"], rel=1e-4)
+
+
+def test_the_rigid_rna_body_is_the_shipped_turbines(deck_folder):
+    """The deck's rigid rotor-nacelle assembly has the shipped turbine's tower-top mass, its nacelle's tilt
+    inertia and its rotor's polar inertia (about the shaft, the roll axis but for the 5 deg shaft tilt)."""
+    t = _shipped_turbine()
+    body = rigid_rna_body(deck_folder)
+    assert body["mass"] == pytest.approx(t.tower_top_mass, rel=1e-6)
+    b = t.blade
+    polar = t.turbine.n_blades * float(np.sum(b.mass * b.section_radius**2)) * np.cos(t.geometry.precone) ** 2
+    nacelle_roll = t.nacelle.yaw_inertia + t.nacelle.mass * (t.nacelle.cm_vertical**2 - t.nacelle.cm_downwind**2)
+    rotor_mass = t.hub.mass + t.turbine.n_blades * b.total_mass
+    apex_z = t.geometry.tower_top_to_shaft + t.geometry.overhang * np.sin(t.geometry.shaft_tilt)
+    # roll: nacelle, the rotor's polar inertia and its mass at the apex height (the shaft tilt and the coned
+    # blades' axial offset change it by 0.5 %)
+    assert body["roll"] == pytest.approx(nacelle_roll + polar + t.hub.inertia + rotor_mass * apex_z**2, rel=0.01)
+    assert body["cm_z"] == pytest.approx(1.97, abs=0.01) and body["cm_x"] == pytest.approx(-0.41, abs=0.01)
+
+
+def test_our_tower_matches_pybmodes_with_the_same_top_body(figures, deck_folder):
+    """The shipped tower (10 sections) and pyBmodes' with the same rigid rotor-nacelle assembly on top: 1st and
+    2nd fore-aft and side-side within the lumped mesh's error (measured -0.44, -0.43, -0.43, -0.27 %; 0.10 to
+    0.14 % at 80 sections)."""
+    t = _shipped_turbine()
+    ours = our_tower_figures(t, rigid_rna_body(deck_folder))
+    tol = REFS["model"]["tolerance_tower_rel"]
+    for name, _ in TOWER_MODES:
+        assert ours[name] == pytest.approx(figures["tower_rigid_rna"][name], rel=tol), name
+
+
+def test_the_blade_is_within_2_percent_of_pybmodes_from_24_sections(figures, tmp_path):
+    """24 sections, the coarsest mesh with the 1st flap, 1st edge and 2nd flap within 2 % of pyBmodes with the
+    twist, parked and at 12.1 rpm (23 sections: parked 2nd flap -2.01 %)."""
+    _shipped_turbine()
+    t = turbine_with_sections(24, tmp_path)
+    tol = REFS["model"]["sections_24"]["tolerance_rel"]
+    for group, rpm in (("blade_parked_twisted", 0.0), ("blade_rated_twisted", RATED_RPM)):
+        ours = our_blade_figures(t, rpm)
+        for name, _ in BLADE_MODES:
+            assert ours[name] == pytest.approx(figures[group][name], rel=tol), (group, name)
 
 
 def main() -> None:
-    """Print our blade's frequencies against pyBmodes (with the structural twist) at 16, 24, 32 and 48 sections."""
+    """Print our blade's frequencies against pyBmodes (with the structural twist) at 16, 24, 32 and 48 sections,
+    and our tower's against pyBmodes' with the same rigid rotor-nacelle assembly at 10, 20, 40 and 80."""
     import tempfile
 
     from deck_text import find_deck_folder
 
+    from wecs_ocp import load_turbine
     from wecs_ocp.parameters import with_changes
 
     tmp = Path(tempfile.mkdtemp())
@@ -214,6 +347,13 @@ def main() -> None:
                 ours = our_blade_figures(with_changes(t, blade={"principal_axes": axes}), rpm)
                 print(f"N = {sections:2d}, {axes:11s}, {state}, against pyBmodes {group or 'untwisted'}: " + ", ".join(
                     f"{k} {v:.4f} Hz ({100 * (v / ref[key][k] - 1):+.2f} %)" for k, v in ours.items()))
+    body = rigid_rna_body(find_deck_folder())
+    print("rigid rotor-nacelle assembly: " + ", ".join(f"{k} {v:.6g}" for k, v in body.items()))
+    t = load_turbine("nrel5mw")
+    for sections in (10, 20, 40, 80):
+        ours = our_tower_figures(t, body, sections)
+        print(f"tower N = {sections:2d}, against pyBmodes with the same top body: " + ", ".join(
+            f"{k} {v:.4f} Hz ({100 * (v / ref['tower_rigid_rna'][k] - 1):+.2f} %)" for k, v in ours.items()))
 
 
 if __name__ == "__main__":

@@ -2,9 +2,12 @@
 
 Paper eqs. 18-19, with the tower clamped at the base (Sf = 0) and the tower-top body (nacelle,
 hub and whatever of the rotor is not modelled as flexible) as a rigid mass and rotary inertia at
-the top node. The paper models fore-aft bending only; side-side bending, needed by the Campbell
-analysis, uses the sections' side-side stiffness EI_ss (for the paper's tubular, axisymmetric
-sections equal to the fore-aft EI_fa = E I).
+the top node: its inertia about the lateral axis through the tower top (tilt) in fore-aft, about
+the downwind axis (roll) in side-side, equal unless given apart. The body's centre of mass sits
+at the top node: the static moment of a centre of mass above the top (coupling the top's
+translation and rotation) is not modelled. The paper models fore-aft bending only; side-side
+bending, needed by the Campbell analysis, uses the sections' side-side stiffness EI_ss (for the
+paper's tubular, axisymmetric sections equal to the fore-aft EI_fa = E I).
 
 A schema-1 (material-form) tower has the section damping R = mu K of its file. A schema-2
 (stiffness-form) tower has modal damping ratios; each direction gets the stiffness-proportional
@@ -64,13 +67,15 @@ def refine_tower(tower: TowerParams, sections: int) -> TowerParams:
 
 @dataclass(frozen=True)
 class TowerStructure:
-    """The tower meshes, fore-aft and side-side, with the top body on each."""
+    """The tower meshes, fore-aft and side-side, with the top body on each (``top_inertia`` its
+    fore-aft (tilt), ``top_inertia_ss`` its side-side (roll) rotary inertia about the tower top)."""
 
     params: TowerParams
     fa: BeamMesh
     ss: BeamMesh
     top_mass: float
     top_inertia: float
+    top_inertia_ss: float
 
     @property
     def mesh(self) -> BeamMesh:
@@ -83,26 +88,31 @@ class TowerStructure:
 
 
 def tower_structure(tower: TowerParams, top_mass: float, top_inertia: float, sections: int | None = None, *,
-                    p_delta_g: float = 0.0, carried_mass: float = 0.0) -> TowerStructure:
+                    p_delta_g: float = 0.0, carried_mass: float = 0.0, top_inertia_ss: float | None = None
+                    ) -> TowerStructure:
     """Mesh of the tower on ``sections`` sections carrying a top body of ``top_mass`` (kg)
-    and ``top_inertia`` (kg m^2) at its top node.
+    and ``top_inertia`` (kg m^2, about the tower top) at its top node.
 
     ``p_delta_g`` (m/s^2): gravity of the P-delta stiffness (module docstring), 0 for none;
     ``carried_mass`` (kg): mass whose weight bears on the top besides the top body (the blades,
-    when they are components of their own).
+    when they are components of their own); ``top_inertia_ss`` (kg m^2): the body's side-side
+    (roll) inertia about the tower top where it differs from the fore-aft (tilt) ``top_inertia``.
     """
     t = refine_tower(tower, sections) if sections else tower
+    inertia_ss = top_inertia if top_inertia_ss is None else top_inertia_ss
     meshes = []
-    for EI, zeta, what in ((t.EI_fa, t.damping_ratio_fa, "fore-aft"), (t.EI_ss, t.damping_ratio_ss, "side-side")):
+    for EI, zeta, what, inertia in ((t.EI_fa, t.damping_ratio_fa, "fore-aft", top_inertia),
+                                    (t.EI_ss, t.damping_ratio_ss, "side-side", inertia_ss)):
         if t.form == "material":
             mu = t.damping
         else:
             undamped = beam_mesh(t.length, EI, t.mass, t.rotary_inertia, np.zeros(t.n_sections), tip_mass=top_mass,
-                                 tip_inertia=top_inertia)
+                                 tip_inertia=inertia)
             mu = np.full(t.n_sections, stiffness_proportional_mu(*classical_matrices(undamped)[:2], zeta, f"tower {what}"))
-        mesh = beam_mesh(t.length, EI, t.mass, t.rotary_inertia, mu, tip_mass=top_mass, tip_inertia=top_inertia)
+        mesh = beam_mesh(t.length, EI, t.mass, t.rotary_inertia, mu, tip_mass=top_mass, tip_inertia=inertia)
         meshes.append(replace(mesh, tension=weight_tension(mesh, p_delta_g, carried_mass)) if p_delta_g else mesh)
-    return TowerStructure(params=t, fa=meshes[0], ss=meshes[1], top_mass=top_mass, top_inertia=top_inertia)
+    return TowerStructure(params=t, fa=meshes[0], ss=meshes[1], top_mass=top_mass, top_inertia=top_inertia,
+                          top_inertia_ss=inertia_ss)
 
 
 def tower_component(structure: TowerStructure, name: str = "tower") -> Component:
@@ -165,15 +175,18 @@ def p_delta_gravity(turbine: Turbine) -> float:
 
 
 def tower_modes(turbine: Turbine, sections: int | None = None, top_mass: float | None = None,
-                top_inertia: float | None = None) -> ModalResult:
+                top_inertia: float | None = None, top_inertia_ss: float | None = None) -> ModalResult:
     """Clamped-base modes of the tower with a rigid top body (default: nacelle, hub and the
-    rotor as a rigid body, :attr:`Turbine.tower_top_mass` and :attr:`Turbine.tower_top_inertia`),
-    with the P-delta stiffness of its weight where the turbine's environment asks for it.
+    rotor as a rigid body, :attr:`Turbine.tower_top_mass` and :attr:`Turbine.tower_top_inertia`;
+    ``top_inertia_ss``: its side-side (roll) inertia where it differs from the fore-aft (tilt)
+    ``top_inertia``), with the P-delta stiffness of its weight where the turbine's environment
+    asks for it.
 
-    Fore-aft and side-side are uncoupled (equal for axisymmetric sections, EI_fa = EI_ss).
+    Fore-aft and side-side are uncoupled (equal for axisymmetric sections, EI_fa = EI_ss, and a
+    top body of equal tilt and roll inertia).
     """
     s = tower_structure(turbine.tower, turbine.tower_top_mass if top_mass is None else top_mass,
                         turbine.tower_top_inertia if top_inertia is None else top_inertia, sections,
-                        p_delta_g=p_delta_gravity(turbine))
+                        p_delta_g=p_delta_gravity(turbine), top_inertia_ss=top_inertia_ss)
     return _collect("tower", [("fore-aft", classical_matrices(s.fa), s.fa.x), ("side-side", classical_matrices(s.ss), s.ss.x)],
                     s.params.n_sections, 0.0)
