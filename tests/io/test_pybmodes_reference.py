@@ -78,9 +78,12 @@ def pybmodes_figures(deck_folder: Path, tmp: Path) -> dict[str, dict[str, float]
             if not compatible:
                 out["tip_ratio_parked_twisted"] = _tip_ratios(parked.shapes)
         tower = Tower.from_elastodyn(deck_folder / ED).run(n_modes=8)
-        rigid = pybmodes_tower(deck_folder, rigid_rna_body(deck_folder)).run(n_modes=8)
+        body = rigid_rna_body(deck_folder)
+        rigid = pybmodes_tower(deck_folder, body).run(n_modes=8)
+        weighed = pybmodes_tower(deck_folder, body).run(n_modes=8, gravity=True)
     out["tower"] = _families(tower.shapes, "fa", "ss")
     out["tower_rigid_rna"] = _families(rigid.shapes, "fa", "ss")
+    out["tower_rigid_rna_gravity"] = _families(weighed.shapes, "fa", "ss")
     return out
 
 
@@ -159,7 +162,7 @@ def figures(deck_folder, tmp_path_factory):
 def test_pybmodes_figures_are_pinned(figures):
     tol = REFS["pybmodes"]["tolerance_rel"]
     for group in ("blade_parked", "blade_rated", "blade_parked_twisted", "blade_rated_twisted", "tip_ratio_parked_twisted",
-                  "tower", "tower_rigid_rna"):
+                  "tower", "tower_rigid_rna", "tower_rigid_rna_gravity"):
         for name, value in REFS["pybmodes"][group].items():
             assert figures[group][name] == pytest.approx(value, rel=tol), (group, name)
 
@@ -313,6 +316,21 @@ def test_our_tower_matches_pybmodes_with_the_same_top_body(figures, deck_folder)
     tol = REFS["model"]["tolerance_tower_rel"]
     for name, _ in TOWER_MODES:
         assert ours[name] == pytest.approx(figures["tower_rigid_rna"][name], rel=tol), name
+
+
+def test_our_p_delta_softens_the_tower_as_pybmodes_gravity(figures, deck_folder):
+    """``[environment] p_delta = true`` against pyBmodes' self-weight softening (``run(gravity=True)``, the
+    weight of the tower and its top body, g = 9.80665 m/s^2 in both): the same relative drop of each of
+    the four modes (measured 1st -1.72 % in both, 2nd -0.27 / -0.25 %), to 0.05 percentage points."""
+    from wecs_ocp.parameters import with_changes
+
+    t = _shipped_turbine()
+    body = rigid_rna_body(deck_folder)
+    plain = our_tower_figures(t, body)
+    weighed = our_tower_figures(with_changes(t, environment={"p_delta": True}), body)
+    for name, _ in TOWER_MODES:
+        drop = figures["tower_rigid_rna_gravity"][name] / figures["tower_rigid_rna"][name] - 1
+        assert weighed[name] / plain[name] - 1 == pytest.approx(drop, abs=REFS["model"]["tolerance_p_delta_abs"]), name
 
 
 def test_the_blade_is_within_2_percent_of_pybmodes_from_24_sections(figures, tmp_path):
