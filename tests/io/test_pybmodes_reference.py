@@ -309,7 +309,7 @@ def test_the_rigid_rna_body_is_the_shipped_turbines(deck_folder):
 
 def test_our_tower_matches_pybmodes_with_the_same_top_body(figures, deck_folder):
     """The shipped tower (10 sections) and pyBmodes' with the same rigid rotor-nacelle assembly on top: 1st and
-    2nd fore-aft and side-side within the lumped mesh's error (measured -0.44, -0.43, -0.43, -0.27 %; 0.10 to
+    2nd fore-aft and side-side within the lumped mesh's error (measured -0.42, -0.42, -0.42, -0.26 %; 0.10 to
     0.14 % at 80 sections)."""
     t = _shipped_turbine()
     ours = our_tower_figures(t, rigid_rna_body(deck_folder))
