@@ -291,20 +291,29 @@ def test_pybmodes_puts_the_tip_inertias_on_the_families_we_read(deck_folder):
 
 
 def test_the_rigid_rna_body_is_the_shipped_turbines(deck_folder):
-    """The deck's rigid rotor-nacelle assembly has the shipped turbine's tower-top mass, its nacelle's tilt
-    inertia and its rotor's polar inertia (about the shaft, the roll axis but for the 5 deg shaft tilt)."""
+    """The deck's rigid rotor-nacelle assembly against the shipped turbine file's nacelle, hub, blade sections and
+    geometry summed by hand with the shaft taken level: its mass, its tilt inertia (nacelle, half the hub's
+    and the coned rotor's polar inertia, the rotor's masses at their distances from the top; measured
+    +0.05 %) and its roll inertia (nacelle, the rotor's polar inertia, the rotor's mass at the apex height;
+    +0.45 %, the 5 deg shaft tilt turning part of the polar inertia into the yaw)."""
     t = _shipped_turbine()
     body = rigid_rna_body(deck_folder)
-    assert body["mass"] == pytest.approx(t.tower_top_mass, rel=1e-6)
-    b = t.blade
-    polar = t.turbine.n_blades * float(np.sum(b.mass * b.section_radius**2)) * np.cos(t.geometry.precone) ** 2
+    b, g, n_blades = t.blade, t.geometry, t.turbine.n_blades
+    radial, axial = b.section_radius * np.cos(g.precone), b.section_radius * np.sin(g.precone)
+    polar = n_blades * float(np.sum(b.mass * radial**2))
+    apex_x = g.overhang * np.cos(g.shaft_tilt)
+    apex_z = g.tower_top_to_shaft + g.overhang * np.sin(g.shaft_tilt)
+    rotor_mass = t.hub.mass + n_blades * b.total_mass
+    tilt = (t.nacelle.tilt_inertia + 0.5 * (t.hub.inertia + polar) + t.hub.mass * (apex_x**2 + apex_z**2)
+            + n_blades * float(np.sum(b.mass * ((apex_x + axial) ** 2 + apex_z**2))))
     nacelle_roll = t.nacelle.yaw_inertia + t.nacelle.mass * (t.nacelle.cm_vertical**2 - t.nacelle.cm_downwind**2)
-    rotor_mass = t.hub.mass + t.turbine.n_blades * b.total_mass
-    apex_z = t.geometry.tower_top_to_shaft + t.geometry.overhang * np.sin(t.geometry.shaft_tilt)
-    # roll: nacelle, the rotor's polar inertia and its mass at the apex height (the shaft tilt and the coned
-    # blades' axial offset change it by 0.5 %)
-    assert body["roll"] == pytest.approx(nacelle_roll + polar + t.hub.inertia + rotor_mass * apex_z**2, rel=0.01)
-    assert body["cm_z"] == pytest.approx(1.97, abs=0.01) and body["cm_x"] == pytest.approx(-0.41, abs=0.01)
+    roll = nacelle_roll + polar + t.hub.inertia + rotor_mass * apex_z**2
+    assert body["mass"] == pytest.approx(t.tower_top_mass, rel=1e-6)
+    assert body["tilt"] == pytest.approx(tilt, rel=0.002)
+    assert body["roll"] == pytest.approx(roll, rel=0.006)
+    # the centre of mass of pyBmodes' BModes-format NREL 5 MW tower sample (01_nrel5mw_land_tower.bmi: cm_axial
+    # 1.96699 m, cm_loc -0.41378 m, from the OC3 Hywind documentation)
+    assert body["cm_z"] == pytest.approx(1.96699, abs=0.005) and body["cm_x"] == pytest.approx(-0.41378, abs=0.01)
 
 
 def test_our_tower_matches_pybmodes_with_the_same_top_body(figures, deck_folder):
