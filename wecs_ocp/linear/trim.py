@@ -697,6 +697,9 @@ def controlled_trim(model: TurbineModel, wind: float, *, peak_shaving: bool | No
     # the clip's derivative is one
     torque = float(np.clip(law.k * target**2, 0.05 * law.rated_torque, 0.95 * law.rated_torque))
     solver = _ControlledSolver(model, prob, wind, tol, max_iter, guess, target / N, torque, beta0)
+    warm = solver.warm_above_rated(law.pitch_speed, law.rated_torque, beta0) if solver.warm else None
+    if warm is not None:
+        return solver.point(warm, "above rated", beta0)
     if tracking:
         region = "tsr tracking" if law.min_speed < target < law.rated_speed else (
             "minimum speed" if target <= law.min_speed else "rated speed")
@@ -723,7 +726,8 @@ class _ControlledSolver:
                  guess: OperatingPoint | None, rotor_speed: float, torque: float, pitch: float) -> None:
         self.model, self.prob, self.wind, self.tol, self.max_iter = model, prob, wind, tol, max_iter
         dae = model.dae
-        if guess is not None and guess.model is model and "generator_torque" in guess.meta:
+        self.warm = guess is not None and guess.model is model and "generator_torque" in guess.meta
+        if self.warm:
             x, z, T, beta = guess.x, guess.z, float(guess.meta["generator_torque"]), guess.pitch  # type: ignore[arg-type]
         else:   # the structure in equilibrium at the guessed speed, the drivetrain turning rigidly at the torque T
             beta = pitch
@@ -809,6 +813,20 @@ class _ControlledSolver:
         def e(cur: _W, og: float, dog: np.ndarray) -> tuple[float, np.ndarray]:
             return og - omega_g, dog
         return self._solve((w[0], torque, w[2]), 2, e, f"pitch for {omega_g:.4g} rad/s at {torque:.4g} N m")
+
+    def warm_above_rated(self, omega_g: float, torque: float, min_pitch: float) -> _W | None:
+        """From a guess above its minimum pitch: the above-rated point reached from the guess's pitch (one speed
+        hold there, the march on only if the wind rose), or None where that point is not above rated (its
+        pitch below ``min_pitch``: the wind fell below rated) or Newton fails from the guess; then the trim
+        takes the path from the minimum pitch. The march from the minimum pitch through a state at a far
+        larger pitch is what a warm start would otherwise cost (several times the cold trim)."""
+        if not self.start[2] > min_pitch:
+            return None
+        try:
+            w = self.above_rated(omega_g, torque, self.start)
+        except TrimFailure:
+            return None
+        return w if w[2] >= min_pitch else None
 
     def point(self, w: _W, region: str, min_pitch: float) -> OperatingPoint:
         model, prob, dae = self.model, self.prob, self.model.dae
