@@ -86,8 +86,9 @@ def test_drivetrain_torsion_free_free(model, free, held):
 
 
 @pytest.mark.xfail(strict=True, reason="tower side-side measured 0.3442 Hz (free), 0.3357 Hz (held) against "
-                   "0.3120 Hz: the model's tower top has no yaw or tower torsion and no overhang, and the "
-                   "side-side mode carries the drivetrain's reaction")
+                   "0.3120 Hz: FAST's assumed tower shapes split fore-aft from side-side by about 2 %, the "
+                   "model has no static moment of the rotor-nacelle mass above the tower top; about 3.5 % "
+                   "unexplained (docs/nrel5mw.md)")
 def test_tower_side_side_within_3_percent(free):
     assert free["1st tower side-side"] == pytest.approx(0.3120, rel=0.03)
 
