@@ -1,7 +1,7 @@
 """The one benchmark report: run every ``benchmarks/bench_*.py`` and write one JSON and one Markdown table.
 
     python -m benchmarks [--quick] [--only NAME ...] [--out DIR] [--previous FILE] [--save-previous]
-                         [--docs FILE ...]
+                         [--docs FILE ...] [--from-report FILE]
 
 Protocol: a bench module may expose ``run(quick: bool) -> list[dict]``, each dict a figure with
 the keys ``name``, ``value``, ``peer``, ``peer_value``, ``ratio``, ``target`` and ``unit`` (and
@@ -22,7 +22,8 @@ and name) and the change. ``--save-previous`` makes this run the new previous re
 ``<!-- benchmarks:end -->`` (docs/benchmarks.md carries them), and the figures that have a target,
 with whether each is met, between ``<!-- benchmark-targets:start -->`` and
 ``<!-- benchmark-targets:end -->`` (the README carries them): a file takes whichever pairs it
-carries, so the published tables are always a report's, never typed by hand.
+carries, so the published tables are always a report's, never typed by hand. ``--from-report
+FILE`` runs no bench: it takes a report.json written before (to review a run before publishing it).
 """
 from __future__ import annotations
 
@@ -281,6 +282,24 @@ def targets_table(report: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def run_benches(names: list[str], quick: bool) -> dict[str, Any]:
+    """The report of a run of the bench modules ``names`` (one failing module is reported, not raised)."""
+    host = machine()   # before the benches: the load average is that of the other users of the machine
+    figures, errors, timings = [], {}, {}
+    for name in names:
+        print(f"running {name} ...", file=sys.stderr, flush=True)
+        start = time.perf_counter()
+        try:
+            rows = run_module(name, quick)
+        except Exception as exc:  # noqa: BLE001 - one broken bench must not stop the report
+            errors[name] = f"{type(exc).__name__}: {exc}"
+            rows = []
+        timings[name] = time.perf_counter() - start
+        figures += [{"bench": name, **row} for row in rows]
+    return {"date": time.strftime("%Y-%m-%d"), "quick": quick, "machine": host, "figures": figures,
+            "errors": errors, "bench_wall_time_s": timings}
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="short runs (fewer repeats, shorter simulations)")
@@ -290,6 +309,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--previous", default=str(PREVIOUS), metavar="FILE",
                         help="the report to compare with (default benchmarks/previous.json)")
     parser.add_argument("--save-previous", action="store_true", help="make this run's report the previous one")
+    parser.add_argument("--from-report", metavar="FILE",
+                        help="run no bench: write the tables (and --save-previous) from this report.json")
     parser.add_argument("--docs", nargs="+", default=[], metavar="FILE",
                         help="write the tables into these files, between their benchmark markers (docs/benchmarks.md: "
                              "the full table; README.md: the targets)")
@@ -308,20 +329,13 @@ def main(argv: list[str] | None = None) -> int:
         if unknown:
             parser.error(f"no bench module {', '.join(unknown)}; available: {', '.join(names)}")
         names = wanted
-    host = machine()   # before the benches: the load average is that of the other users of the machine
-    figures, errors, timings = [], {}, {}
-    for name in names:
-        print(f"running {name} ...", file=sys.stderr, flush=True)
-        start = time.perf_counter()
+    if args.from_report:
         try:
-            rows = run_module(name, args.quick)
-        except Exception as exc:  # noqa: BLE001 - one broken bench must not stop the report
-            errors[name] = f"{type(exc).__name__}: {exc}"
-            rows = []
-        timings[name] = time.perf_counter() - start
-        figures += [{"bench": name, **row} for row in rows]
-    report = {"date": time.strftime("%Y-%m-%d"), "quick": args.quick, "machine": host, "figures": figures,
-              "errors": errors, "bench_wall_time_s": timings}
+            report = json.loads(Path(args.from_report).read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            parser.error(f"--from-report {args.from_report}: not a readable report.json ({exc})")
+    else:
+        report = run_benches(names, args.quick)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     text = json.dumps(report, indent=1, allow_nan=False, default=str) + "\n"
@@ -334,4 +348,4 @@ def main(argv: list[str] | None = None) -> int:
         previous_path.write_text(text, encoding="utf-8")
     print(table)
     print(f"written: {out / 'report.json'}, {out / 'report.md'}", file=sys.stderr)
-    return 1 if errors else 0
+    return 1 if report["errors"] else 0

@@ -60,3 +60,17 @@ def test_a_readme_gets_the_targets_and_whether_each_is_met(tmp_path):
     text = page.read_text()
     assert "| solve | 3 | >= 2 | yes |" in text and "| slow one | 1.5 | >= 2 | **no** |" in text
     assert "untargeted" not in text and text.startswith("intro\n") and text.endswith("rest\n")
+
+
+def test_tables_are_written_from_a_saved_report_without_running_a_bench(tmp_path):
+    import json
+
+    saved = tmp_path / "report.json"
+    saved.write_text(json.dumps(_report(3.0)))
+    page = tmp_path / "benchmarks.md"
+    page.write_text(f"{MARK_START}\n{MARK_END}\n")
+    previous = tmp_path / "previous.json"
+    assert main(["--from-report", str(saved), "--docs", str(page), "--out", str(tmp_path / "out"),
+                 "--previous", str(previous), "--save-previous"]) == 0
+    assert "| bench_x | solve |" in page.read_text()
+    assert json.loads(previous.read_text()) == _report(3.0)
