@@ -18,9 +18,9 @@
    at 1e-9.
 
 4. The NREL 5 MW's full flexible model (``dq``: 16 blade sections, 483 states) under its ROSCO-like
-   law, a wind step from 13 to 14 m/s (10 s; 2 s with --quick), interpreted, and compiled too in the
-   full run (its compile, minutes once per model and cached, is timed apart: models this large are
-   not compiled by default, ``wecs_ocp.codegen``).
+   law, a wind step from 13 to 14 m/s (10 s; 2 s with --quick), interpreted: its C code (what
+   ``WECS_OCP_CODEGEN=1`` compiles) took gcc more than 15 CPU-minutes and 8 GB, so models this
+   large are not compiled by default (``wecs_ocp.integrator``) and not here.
 
 Targets (2 cores): paper >= 20x real time, dq >= 200x, the NREL 5 MW >= 50x, IDAS >= 3x faster
 than solve_ivp.
@@ -85,20 +85,14 @@ def preset_timings(quick: bool) -> list[dict]:
 
 
 def nrel5mw_timings(quick: bool) -> list[dict]:
-    """The NREL 5 MW's ``dq`` model under its ROSCO-like law, 13 -> 14 m/s: interpreted, and compiled in the full run."""
+    """The NREL 5 MW's ``dq`` model under its ROSCO-like law, 13 -> 14 m/s, interpreted."""
     turbine = load_turbine("nrel5mw")
     model = preset_model(turbine, "dq")
     t_end = 2.0 if quick else 10.0
-    step = wind.step(13.0, 14.0, 1.0, t_end, rise=1.0)
-    rows = []
-    for compiled in (False,) if quick else (False, True):
-        compile_s = _compile(model) if compiled else None
-        r = run(turbine, step, model=model, t_end=t_end, dt=0.05, controller="baseline",
-                options=replace(VS_LOOP_OPTIONS, compiled=compiled))
-        rows.append(_timing_row(f"NREL 5 MW, dq ({model.dae.n_x} states), ROSCO-like law, 13 -> 14 m/s "
-                                f"({t_end:g} s), {'compiled' if compiled else 'interpreted'}", r, t_end,
-                                TARGETS["nrel5mw"], compiled, compile_s, preset="nrel5mw"))
-    return rows
+    r = run(turbine, wind.step(13.0, 14.0, 1.0, t_end, rise=1.0), model=model, t_end=t_end, dt=0.05,
+            controller="baseline", options=replace(VS_LOOP_OPTIONS, compiled=False))
+    return [_timing_row(f"NREL 5 MW, dq ({model.dae.n_x} states), ROSCO-like law, 13 -> 14 m/s ({t_end:g} s), "
+                        "interpreted", r, t_end, TARGETS["nrel5mw"], False, None, preset="nrel5mw")]
 
 
 def integrator_settings(t_end: float) -> list[dict]:
