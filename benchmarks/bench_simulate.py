@@ -19,7 +19,7 @@
 
 4. The NREL 5 MW's full flexible model (``dq``: 16 blade sections, 483 states) under its ROSCO-like
    law, a wind step from 13 to 14 m/s (10 s; 2 s with --quick), interpreted: its C code (what
-   ``WECS_OCP_CODEGEN=1`` compiles) took gcc more than 15 CPU-minutes and 8 GB, so models this
+   ``WECS_OCP_CODEGEN=1`` compiles) had not compiled after 13 CPU-minutes of gcc at 7.7 GB, so models this
    large are not compiled by default (``wecs_ocp.integrator``) and not here.
 
 Targets (2 cores): paper >= 20x real time, dq >= 200x, the NREL 5 MW >= 50x, IDAS >= 3x faster
