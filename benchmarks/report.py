@@ -4,7 +4,8 @@
                          [--docs FILE ...] [--from-report FILE]
 
 Protocol: a bench module may expose ``run(quick: bool) -> list[dict]``, each dict a figure with
-the keys ``name``, ``value``, ``peer``, ``peer_value``, ``ratio``, ``target`` and ``unit`` (and
+the keys ``name``, ``value``, ``peer``, ``peer_value``, ``ratio``, ``target`` and ``unit`` (any
+other key with a plain value, e.g. IDAS's step count, goes into the JSON report beside them; and
 optionally ``ratio_is``: "peer / value", the default, a speed-up that should reach the target,
 or "value / peer", a growth that should stay below it). ``value`` and ``peer_value`` are measured
 in the same run, so the ratio is meaningful on any machine; the absolute times are not.
@@ -163,9 +164,16 @@ def run_module(name: str, quick: bool, timeout: float = 1800.0) -> list[dict[str
         missing = [k for k in ("name", "value", "unit") if k not in row]
         if missing:
             raise RuntimeError(f"{name}.run returned a figure without {', '.join(missing)}: {row}")
-        out.append(figure(row["name"], row.get("value"), row.get("unit", ""), row.get("peer"), row.get("peer_value"),
-                          row.get("target"), row.get("ratio_is", SPEEDUP), row.get("ratio")))
+        details = {k: v for k, v in row.items() if k not in KEYS and k != "ratio_is" and _plain(v)}
+        out.append({**details, **figure(row["name"], row.get("value"), row.get("unit", ""), row.get("peer"),
+                                        row.get("peer_value"), row.get("target"), row.get("ratio_is", SPEEDUP),
+                                        row.get("ratio"))})
     return out
+
+
+def _plain(v: Any) -> bool:
+    """A figure's detail that the JSON report keeps (a finite number, a string, a flag or None)."""
+    return v is None or isinstance(v, str | bool | int) or (isinstance(v, float) and math.isfinite(v))
 
 
 def machine() -> dict[str, Any]:
@@ -270,8 +278,9 @@ def markdown(report: dict[str, Any]) -> str:
 
 def targets_table(report: dict[str, Any]) -> str:
     """The figures with a target: the ratio against it and whether it is met (the README's table)."""
-    lines = [f"Measured by `python -m benchmarks` ({report['date']}, {report['machine']['cores']} cores); "
-             "each ratio against a peer measured in the same run.", "",
+    m = report["machine"]
+    lines = [f"Measured by `python -m benchmarks` ({report['date']}, {m['cpu']}, {m['cores']} cores, load average "
+             f"{m['load_average_1min']:.1f} at the start); each ratio against a peer measured in the same run.", "",
              "| figure | ratio | target | met |", "|---|---|---|---|"]
     for row in report["figures"]:
         if not row.get("target"):
