@@ -30,6 +30,7 @@ from .turbine_file.params import (
     GeometryParams,
     GridParams,
     HubParams,
+    IdealPitchParams,
     NacelleParams,
     PitchParams,
     RatioDrivetrainParams,
@@ -46,7 +47,7 @@ from .turbine_file.params import (
 from .turbine_file.schema2 import read_airfoils, read_blade, read_tower
 
 __all__ = ["SHIPPED_TURBINES", "DEFAULT_TURBINE", "BladeParams", "ControllerParams", "EnvironmentParams", "GearboxParams",
-           "GeneratorParams", "GeometryParams", "GridParams", "HubParams", "NacelleParams", "PitchParams",
+           "GeneratorParams", "GeometryParams", "GridParams", "HubParams", "IdealPitchParams", "NacelleParams", "PitchParams",
            "RatioDrivetrainParams", "SecondOrderPitchParams", "ShaftParams", "StagedDrivetrainParams", "TowerParams",
            "Turbine", "TurbineParams", "VariableSpeedGeneratorParams", "load_turbine", "shipped_turbines", "with_changes"]
 
@@ -64,7 +65,7 @@ _OPTIONAL = {1: {"geometry", "controller"}, 2: {"controller"}}
 _KINDS: dict[str, dict[str, type]] = {
     "drivetrain": {"staged": StagedDrivetrainParams, "ratio": RatioDrivetrainParams},
     "generator": {"induction": GeneratorParams, "variable-speed": VariableSpeedGeneratorParams},
-    "pitch": {"dc-motor": PitchParams, "second-order": SecondOrderPitchParams},
+    "pitch": {"dc-motor": PitchParams, "second-order": SecondOrderPitchParams, "ideal": IdealPitchParams},
 }
 _TOP = {1: {"schema", "name", "description", "controller", *_SCHEMA1},
         2: {"schema", "name", "description", "controller", "airfoils", "blade", "tower", "drivetrain", "shafts",

@@ -1,12 +1,16 @@
-"""The ``second-order`` pitch actuator: the analytic step response, the rate and angle limits, the power."""
+"""The kinematic pitch actuators: the ``second-order`` one's analytic step response, rate and angle limits and
+power; the ``ideal`` one's clipped reference; on the NREL 5 MW, the ideal actuator's turbine is the second-order
+one's without the actuator's transfer function w^2 / (s^2 + 2 zeta w s + w^2) (same trim, same plant)."""
 from __future__ import annotations
+
+from dataclasses import replace
 
 import casadi as ca
 import numpy as np
 import pytest
 
 from wecs_ocp.errors import ParameterError
-from wecs_ocp.model.pitch_actuator import second_order_pitch_actuator
+from wecs_ocp.model.pitch_actuator import ideal_pitch_actuator, second_order_pitch_actuator
 
 W, ZETA = 3.14, 0.707                        # rad/s, - (ROSCO PA_CornerFreq, PA_Damping of the NREL 5 MW deck)
 LIMITS = {"pitch_min": 0.0, "pitch_max": 1.57, "rate_limit": 0.1745}
@@ -86,3 +90,76 @@ def test_linearisation_inside_the_limits_has_the_analytic_poles():
     lam = np.sort_complex(np.linalg.eigvals(a))
     wd = W * np.sqrt(1 - ZETA**2)
     np.testing.assert_allclose(lam, [-ZETA * W - 1j * wd, -ZETA * W + 1j * wd], rtol=1e-12)
+
+
+def test_ideal_actuator_is_the_clipped_reference_without_states_or_power(rng):
+    act = ideal_pitch_actuator(pitch_min=LIMITS["pitch_min"], pitch_max=LIMITS["pitch_max"], blade=3)
+    assert act.states == () and [(s.role, s.blade) for s in act.outputs] == [("pitch_rate", 3), ("pitch", 3)]
+    for ref in (-0.4, 0.0, 0.3, 1.57, 2.5):
+        y = act.evaluate(np.zeros(0), u=np.array([ref, rng.uniform(-1e5, 1e5)]))["y"]
+        assert y[act.index("y", "pitch")] == np.clip(ref, 0.0, 1.57) and y[act.index("y", "rate")] == 0.0
+    dhdt, ports, _, diss = (float(v) for v in act.balance_function([], [], [0.3, 2.0e4], []))
+    assert dhdt == ports == diss == 0.0
+
+
+@pytest.mark.parametrize(("low", "high"), [(0.5, 0.5), (0.0, float("nan")), (-float("inf"), 1.0)])
+def test_ideal_actuator_refuses_a_bad_range(low, high):
+    with pytest.raises(ParameterError, match="pitch_min < pitch_max"):
+        ideal_pitch_actuator(pitch_min=low, pitch_max=high)
+
+
+@pytest.fixture(scope="module")
+def nrel_pair():
+    """The NREL 5 MW (its file's ideal actuators) and the same turbine with second-order actuators at ROSCO's
+    PA_CornerFreq and PA_Damping, 4 sections, trimmed at 14 m/s; the linear plants from the collective pitch
+    reference and the generator torque command to the generator speed."""
+    from wecs_ocp.linear.linearize import linearize
+    from wecs_ocp.linear.trim import controlled_trim
+    from wecs_ocp.model.turbine import build_model
+    from wecs_ocp.parameters import SecondOrderPitchParams, load_turbine
+    ideal = load_turbine("nrel5mw")
+    p = ideal.pitch
+    lag = replace(ideal, pitch=SecondOrderPitchParams(natural_frequency=W, damping_ratio=ZETA, pitch_min=p.pitch_min,
+                                                      pitch_max=p.pitch_max, pitch_rate_limit=p.pitch_rate_limit))
+    out = []
+    for t in (ideal, lag):
+        m = build_model(t, "dq", sections=4)
+        op = controlled_trim(m, 14.0)
+        lm = linearize(op, outputs=[m.signals["generator_speed"]],
+                       inputs=[m.dae.role_name("u", "generator_torque_ref")] + m.pitch_inputs())
+        out.append((m, op, lm))
+    return out
+
+
+def test_nrel5mw_file_has_ideal_actuators_and_no_pitch_states(nrel_pair):
+    (m, _, _), (lag, _, _) = nrel_pair
+    assert m.turbine.pitch.kind == "ideal" and not m.dae.find("x", family="pitch")
+    assert lag.dae.n_x == m.dae.n_x + 6   # two states per blade in the second-order actuator
+    assert [m.dae.outputs[m.dae.index("y", m.signals[f"pitch{k}"])].role for k in (1, 2, 3)] == ["pitch"] * 3
+
+
+def test_ideal_and_second_order_turbines_trim_alike_and_differ_by_the_actuator_lag(nrel_pair):
+    """The lag's DC gain is one: the same controlled trim. Linear: G_lag(s) = G_ideal(s) w^2 / (s^2 + 2 zeta w s + w^2)
+    on the pitch input, G_lag = G_ideal on the torque input."""
+    (m, a, la), (_, b, lb) = nrel_pair
+    assert a.pitch == pytest.approx(b.pitch, abs=1e-9)
+    assert a.value(m.signals["generator_speed"]) == pytest.approx(b.value(m.signals["generator_speed"]), rel=1e-9)
+    for s in (0.1j, 0.57j, 2.0j):
+        gi, gl = la(s)[0], lb(s)[0]
+        h = W**2 / (s**2 + 2 * ZETA * W * s + W**2)
+        assert gl[0] == pytest.approx(gi[0], rel=1e-6)
+        np.testing.assert_allclose(gl[1:], gi[1:] * h, rtol=1e-6)
+
+
+def test_a_fast_second_order_actuator_trims_to_the_ideal_point(nrel_pair):
+    """w = 31.4 rad/s (10 x PA_CornerFreq): in the trim's march towards feather each step's guess starts the actuators
+    at the step's reference (a lagging one saturates the fast actuator's rate reference, where the Jacobian loses the
+    pitch); the lag's unit DC gain gives the ideal turbine's point."""
+    from wecs_ocp.linear.trim import controlled_trim
+    from wecs_ocp.model.turbine import build_model
+    (m, a, _), (lag, _, _) = nrel_pair
+    p = lag.turbine.pitch
+    fast = build_model(replace(lag.turbine, pitch=replace(p, natural_frequency=10 * W)), "dq", sections=4)
+    op = controlled_trim(fast, 14.0)
+    assert op.pitch == pytest.approx(a.pitch, abs=1e-9) and op.residual_norm < 1e-8
+    assert op.value(fast.signals["generator_speed"]) == pytest.approx(a.value(m.signals["generator_speed"]), rel=1e-9)

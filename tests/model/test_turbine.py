@@ -129,7 +129,7 @@ def nrel5mw():
 
 def test_nrel5mw_dq_has_the_variable_speed_components(nrel5mw):
     """The ratio drivetrain, the torque-commanded generator (its command an input by role), one
-    second-order actuator per blade (pitch_ref inputs) and blades without torsion states."""
+    ideal actuator per blade (pitch_ref inputs, no pitch states) and blades without torsion states."""
     m = build_model(nrel5mw, "dq")
     dae = m.dae
     assert [dae.inputs[i].name for i in dae.find("u", role="generator_torque_ref")] == ["generator_torque_ref"]

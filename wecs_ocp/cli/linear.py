@@ -10,7 +10,7 @@ import numpy as np
 from ..errors import ParameterError, TrimError
 from ..files import output_file
 from ..linear.surface import preset_model
-from ..model.turbine import PRESETS, TurbineModel
+from ..model.turbine import KINEMATIC_PITCH_KINDS, PRESETS, TurbineModel
 from ..parameters import Turbine
 from .common import (
     add_json,
@@ -33,7 +33,7 @@ def _add_model(p: argparse.ArgumentParser, pitch_input: str) -> None:
     p.add_argument("--sections", type=int, default=None, metavar="N", help="beam sections (default: the turbine file's)")
     p.add_argument("--pitch-input", choices=("angle", "voltage"), default=None,
                    help=f"pitch commands: servo angle references or motor voltages (default {pitch_input}; angle for "
-                        "a second-order pitch actuator, which has no motor)")
+                        "a second-order or ideal pitch actuator, which has no motor)")
     p.set_defaults(default_pitch_input=pitch_input)
     add_turbine(p)
 
@@ -50,7 +50,7 @@ def _model(args: argparse.Namespace, turbine: Turbine | None = None) -> TurbineM
     if args.sections is not None and args.sections < 1:
         raise ParameterError(f"--sections must be a positive whole number, got {args.sections}")
     turbine = turbine or turbine_from(args)
-    pitch_input = args.pitch_input or ("angle" if turbine.pitch.kind == "second-order" else args.default_pitch_input)
+    pitch_input = args.pitch_input or ("angle" if turbine.pitch.kind in KINEMATIC_PITCH_KINDS else args.default_pitch_input)
     return preset_model(turbine, args.preset, sections=args.sections, pitch_input=pitch_input)
 
 

@@ -1,4 +1,5 @@
-"""The ``second-order`` pitch actuator: a position-controlled drive as a second-order lag.
+"""The kinematic pitch actuators: ``second-order`` (a position-controlled drive as a second-order
+lag) and ``ideal`` (the commanded pitch, without dynamics).
 
 The kinematic actuator of ServoDyn and ROSCO (``PA_Mode = 2``, ``PA_CornerFreq`` w,
 ``PA_Damping`` zeta)::
@@ -23,8 +24,23 @@ is taken or given by the drive (the source power ``p_source`` = -T_blade theta',
 ``meta["source_power"]``); no energy is stored. The signals carry the DC servo's roles
 (``pitch``, ``pitch_rate``; blade k or collective), so solvers need nothing new.
 
+The ``ideal`` actuator is OpenFAST's pitch when ROSCO's actuator model is off (``PA_Mode = 0``):
+ServoDyn hands the controller's command to ElastoDyn, which sets the blade pitch to it (no pitch
+degree of freedom, no lag). Here the pitch is the reference clipped to the range, an output of the
+input with no state::
+
+    theta = clip(theta_ref, theta_min, theta_max),   theta' = 0 at the port
+
+The reference is held over each controller sample, so between samples the pitch stands still and
+the port's rate is zero; the steps at the samples are instantaneous (the rate limit is the
+controller's, on its command: ROSCO's ``PC_MaxRat``). The drive stores and dissipates nothing and
+exchanges no power with the blade; the work of a step is outside the energy balance (with turning
+principal axes a step turns a bent blade's axes, which changes its elastic energy at the step). A
+reference that moves continuously is followed by the angle with the port's rate still zero:
+that drive is for held references (a controller's samples, a trim, a constant pitch).
+
 This module stands beside :mod:`wecs_ocp.model.pitch` (the paper's DC-motor servo and its
-controller) rather than inside it: another drive, another parameter set, the same port.
+controller) rather than inside it: other drives, other parameter sets, the same port.
 
 Ports
 -----
@@ -97,4 +113,43 @@ def second_order_pitch_actuator(*, frequency: float, damping: float, pitch_min: 
         y=ca.vertcat(rate, theta, rate_ref, -u[1] * rate),
         ports=[Port("blade", "torque_blade", "rate", "effort", "pitch bearing to the blade root")],
         meta={"frequency": w, "damping": zeta, "source_power": "p_source"},
+    ), blade)
+
+
+def ideal_pitch_actuator(*, pitch_min: float, pitch_max: float, name: str = "pitch", blade: int = 0) -> Component:
+    """The ideal pitch actuator of the module docstring: the pitch is the clipped reference.
+
+    Parameters
+    ----------
+    pitch_min, pitch_max : float (rad)
+        Range of the pitch (``PC_MinPit``, ``PC_MaxPit``).
+    name : str
+        Component name.
+    blade : int
+        1..B: blade k's actuator (its signals tagged so), 0: a collective one.
+
+    Returns
+    -------
+    Component
+        No states. Inputs ``pitch_ref`` (rad), ``torque_blade`` (N m, port effort). Outputs ``rate``
+        (rad/s, port flow: zero), ``pitch`` (rad).
+
+    Raises
+    ------
+    ParameterError
+        pitch_min or pitch_max not finite, or pitch_min >= pitch_max.
+    """
+    if not (math.isfinite(pitch_min) and math.isfinite(pitch_max) and pitch_min < pitch_max):
+        raise ParameterError(f"ideal_pitch_actuator: expected finite pitch_min < pitch_max (rad), got "
+                             f"{pitch_min!r} and {pitch_max!r}")
+    u = ca.SX.sym("u", 2)
+    return with_blade(make_component(
+        name, states=[], x=ca.SX(0, 1), ode=ca.SX(0, 1),
+        inputs=[Signal("pitch_ref", "rad", "pitch reference"),
+                Signal("torque_blade", "N*m", "torque ON the actuator output towards feather")],
+        u=u,
+        outputs=[Signal("rate", "rad/s", "pitch rate (the held reference's pitch stands still)", role="pitch_rate"),
+                 Signal("pitch", "rad", "pitch angle", role="pitch")],
+        y=ca.vertcat(ca.SX(0.0), ca.fmin(ca.fmax(u[0], pitch_min), pitch_max)),
+        ports=[Port("blade", "torque_blade", "rate", "effort", "pitch bearing to the blade root")],
     ), blade)

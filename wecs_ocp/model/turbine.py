@@ -9,8 +9,8 @@ Presets are choices of components, not branches in the solvers:
   drivetrain and a ``variable-speed`` generator, the NREL 5 MW) the generator has no electrical
   frame and ``dq`` names the full flexible model: flexible blades (rigid in torsion where the file
   gives no GJ) and tower, the ratio drivetrain, the torque-commanded generator (its command the
-  input ``generator_torque_ref``), one second-order pitch actuator per blade; ``paper`` is
-  refused (:func:`check_buildable`);
+  input ``generator_torque_ref``), one kinematic pitch actuator per blade (the file's ``second-order``
+  or ``ideal``); ``paper`` is refused (:func:`check_buildable`);
 - ``reduced``: the MPC's model (:func:`_reduced`): the modal rotor (rigid rotation with the
   blades' first edge and flap modes as collective modal coordinates), the tower's first
   fore-aft mode, the equivalent drivetrain spring, the dq generator without stator transients on
@@ -18,7 +18,7 @@ Presets are choices of components, not branches in the solvers:
   Cm of the BEM with the blades' quasi-static torsion), which the caller computes and passes
   (``surface=``; :func:`wecs_ocp.linear.surface.reduced_model` does both). A variable-speed
   turbine's reduced model keeps its ratio drivetrain and torque-commanded generator (already one
-  spring and one lag) and takes one collective second-order actuator.
+  spring and one lag) and takes one collective kinematic actuator of the file's kind.
 
 Coupling (paper §2.6 and beyond): each section's axial inflow is its wind (power-law shear at
 the section's height as the blade turns) minus its absolute flapwise velocity, which includes
@@ -46,6 +46,7 @@ import numpy as np
 from ..errors import ModelError, ParameterError
 from ..parameters import (
     BladeParams,
+    IdealPitchParams,
     RatioDrivetrainParams,
     SecondOrderPitchParams,
     Turbine,
@@ -67,7 +68,7 @@ from .drivetrain.ratio import ratio_drivetrain
 from .drivetrain.shaft import equivalent_shaft
 from .drivetrain.variable_speed import variable_speed_generator
 from .pitch import pitch_controller, pitch_servo
-from .pitch_actuator import second_order_pitch_actuator
+from .pitch_actuator import ideal_pitch_actuator, second_order_pitch_actuator
 from .structure.blade import blade_component, blade_structure, refine_blade
 from .structure.hub import hub_component
 from .structure.modal_rotor import flap_carried_mass, modal_rotor_component
@@ -518,7 +519,9 @@ def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = 
 #: carries the generator inertia of the torque-commanded machine).
 POWERTRAINS = {("staged", "induction"): "the staged gearbox, the induction generator and the grid",
                ("ratio", "variable-speed"): "the ratio drivetrain and the torque-commanded generator"}
-PITCH_KINDS = ("dc-motor", "second-order")
+PITCH_KINDS = ("dc-motor", "second-order", "ideal")
+#: The pitch kinds whose drive is kinematic (no motor, pitch-angle references; the blade's torque does not move it).
+KINEMATIC_PITCH_KINDS = ("second-order", "ideal")
 
 
 def check_buildable(turbine: Turbine, preset: str, pitch_input: str = "angle") -> None:
@@ -529,7 +532,8 @@ def check_buildable(turbine: Turbine, preset: str, pitch_input: str = "angle") -
     ParameterError
         An unknown preset; a drivetrain and generator pair or a pitch kind without components
         (:data:`POWERTRAINS`, :data:`PITCH_KINDS`); a variable-speed generator in the ``paper``
-        preset (it has no abc frame); motor voltages as the pitch inputs of a second-order actuator.
+        preset (it has no abc frame); motor voltages as the pitch inputs of a kinematic actuator
+        (second-order or ideal).
     """
     if preset not in PRESETS:
         raise ParameterError(f"unknown preset '{preset}'; expected one of {', '.join(PRESETS)}")
@@ -545,9 +549,9 @@ def check_buildable(turbine: Turbine, preset: str, pitch_input: str = "angle") -
         raise ParameterError(f"{turbine.name}: preset 'paper' does not fit a variable-speed generator, which has no "
                              "stator circuit, so no abc frame; use preset 'dq' (the full flexible model with the "
                              "torque-commanded generator) or 'reduced'")
-    if turbine.pitch.kind == "second-order" and pitch_input != "angle":
-        raise ParameterError(f"{turbine.name}: the second-order pitch actuator takes pitch angles, not motor voltages; "
-                             f"got pitch_input '{pitch_input}', use 'angle'")
+    if turbine.pitch.kind in KINEMATIC_PITCH_KINDS and pitch_input != "angle":
+        raise ParameterError(f"{turbine.name}: the {turbine.pitch.kind} pitch actuator takes pitch angles, not motor "
+                             f"voltages; got pitch_input '{pitch_input}', use 'angle'")
 
 
 def preset_description(turbine: Turbine, preset: str) -> str:
@@ -555,10 +559,10 @@ def preset_description(turbine: Turbine, preset: str) -> str:
     ``dq`` and ``reduced`` the components that stand in for the generator and grid."""
     if preset == "dq" and turbine.generator.kind == "variable-speed":
         return ("flexible blades and tower, ratio drivetrain, torque-commanded generator (no electrical frame: "
-                "'dq' is the full flexible model), second-order pitch actuators")
+                f"'dq' is the full flexible model), {turbine.pitch.kind} pitch actuators")
     if preset == "reduced" and turbine.generator.kind == "variable-speed":
         return ("modal rotor (rotation, first edge and flap modes) + aerodynamic surface, first tower fore-aft mode, "
-                "ratio drivetrain, torque-commanded generator, collective second-order pitch actuator")
+                f"ratio drivetrain, torque-commanded generator, collective {turbine.pitch.kind} pitch actuator")
     return PRESETS[preset].description
 
 
@@ -576,17 +580,15 @@ def _pitch(turbine: Turbine, k: int, pitch_input: str) -> _Parts:
     """Blade k's pitch drive bonded to its root and linked to its aerodynamics, with its command input.
 
     The DC servo of a blade rigid in torsion carries the blade's pitch inertia (the blade is then
-    massless in pitch); the second-order actuator is kinematic, so no inertia enters it.
+    massless in pitch); the second-order and ideal actuators are kinematic, so no inertia enters them.
     """
     name, out = f"pitch{k}", _Parts()
     out.bonds.append(Bond(f"{name}.blade", f"blade{k}.root_tors"))
     out.links.append(Link(f"{name}.pitch", f"aero{k}.pitch"))
     p = turbine.pitch
     ref = Signal(f"pitch_ref{k}", "rad", "pitch reference", role="pitch_ref", blade=k)
-    if isinstance(p, SecondOrderPitchParams):
-        out.comps.append(second_order_pitch_actuator(frequency=p.natural_frequency, damping=p.damping_ratio,
-                                                     pitch_min=p.pitch_min, pitch_max=p.pitch_max,
-                                                     rate_limit=p.pitch_rate_limit, name=name, blade=k))
+    if isinstance(p, SecondOrderPitchParams | IdealPitchParams):
+        out.comps.append(_kinematic_actuator(p, name, k))
         out.links.append(Link(f"input:pitch_ref{k}", f"{name}.pitch_ref"))
         out.inputs.append(ref)
         return out
@@ -717,14 +719,12 @@ def _reduced(turbine: Turbine, surface: AeroSurface, sections: int | None, pitch
 def _reduced_pitch(turbine: Turbine, pitch_input: str) -> _Parts:
     """The reduced preset's collective pitch drive ``pitch`` with its command input: the DC servo
     carrying the blades' torsional inertia on its axis (with its position loop ``pitch_control`` on
-    angle inputs), or the kinematic second-order actuator."""
+    angle inputs), or the kinematic second-order or ideal actuator."""
     p = turbine.pitch
     ref = Signal("pitch_ref", "rad", "collective pitch reference", role="pitch_ref")
-    if isinstance(p, SecondOrderPitchParams):
-        return _Parts(comps=[second_order_pitch_actuator(frequency=p.natural_frequency, damping=p.damping_ratio,
-                                                         pitch_min=p.pitch_min, pitch_max=p.pitch_max,
-                                                         rate_limit=p.pitch_rate_limit, name="pitch")],
-                      links=[Link("input:pitch_ref", "pitch.pitch_ref")], inputs=[ref])
+    if isinstance(p, SecondOrderPitchParams | IdealPitchParams):
+        return _Parts(comps=[_kinematic_actuator(p, "pitch", 0)], links=[Link("input:pitch_ref", "pitch.pitch_ref")],
+                      inputs=[ref])
     B = turbine.turbine.n_blades
     rigid = with_changes(turbine, pitch={"blade_pitch_inertia": p.blade_pitch_inertia
                                          + float(np.sum(turbine.blade.torsional_inertia))})
@@ -738,6 +738,14 @@ def _reduced_pitch(turbine: Turbine, pitch_input: str) -> _Parts:
         out.links.append(Link("input:pitch_voltage", "pitch.voltage"))
         out.inputs.append(Signal("pitch_voltage", "V", "pitch motor voltage command", role="pitch_voltage"))
     return out
+
+
+def _kinematic_actuator(p: SecondOrderPitchParams | IdealPitchParams, name: str, blade: int) -> Component:
+    """The kinematic pitch actuator of the file's kind (blade k's, or 0: the collective one)."""
+    if isinstance(p, IdealPitchParams):
+        return ideal_pitch_actuator(pitch_min=p.pitch_min, pitch_max=p.pitch_max, name=name, blade=blade)
+    return second_order_pitch_actuator(frequency=p.natural_frequency, damping=p.damping_ratio, pitch_min=p.pitch_min,
+                                       pitch_max=p.pitch_max, rate_limit=p.pitch_rate_limit, name=name, blade=blade)
 
 
 def _reduced_powertrain(turbine: Turbine) -> _Parts:

@@ -426,6 +426,21 @@ class SecondOrderPitchParams:
 
 
 @dataclass(frozen=True, kw_only=True)
+class IdealPitchParams:
+    """A pitch drive without dynamics: the blades take the commanded pitch, clipped to the range
+    (ElastoDyn's blade pitch under ServoDyn with ROSCO's actuator model off, ``PA_Mode = 0``).
+
+    pitch_min, pitch_max : (rad); pitch_rate_limit : (rad/s), the limit of the command's rate (ROSCO's
+    ``PC_MaxRat``, applied by the controller to its command, not by the drive).
+    """
+
+    kind: ClassVar[str] = "ideal"
+    pitch_min: float = _spec("rad", check="any")
+    pitch_max: float = _spec("rad", check="any")
+    pitch_rate_limit: float = _spec("rad/s")
+
+
+@dataclass(frozen=True, kw_only=True)
 class ControllerParams:
     """The baseline controller's parameters, by their ROSCO ``DISCON.IN`` names, SI (fractions, not percent).
 
@@ -491,8 +506,8 @@ class Turbine:
     """The whole turbine definition, one frozen dataclass per subsystem.
 
     The kinds of the exchangeable subsystems: ``drivetrain.kind`` ("staged" or "ratio"),
-    ``generator.kind`` ("induction" or "variable-speed"), ``pitch.kind`` ("dc-motor" or
-    "second-order"). ``grid`` is None without an induction generator, ``controller`` None
+    ``generator.kind`` ("induction" or "variable-speed"), ``pitch.kind`` ("dc-motor",
+    "second-order" or "ideal"). ``grid`` is None without an induction generator, ``controller`` None
     without a [controller] table.
     """
 
@@ -509,7 +524,7 @@ class Turbine:
     drivetrain: StagedDrivetrainParams | RatioDrivetrainParams
     generator: GeneratorParams | VariableSpeedGeneratorParams
     grid: GridParams | None
-    pitch: PitchParams | SecondOrderPitchParams
+    pitch: PitchParams | SecondOrderPitchParams | IdealPitchParams
     controller: ControllerParams | None = None
     assumptions: tuple[str, ...] = ()
     schema: int = 1
