@@ -336,4 +336,4 @@ def test_shipped_nrel5mw_masses():
     assert t.tower.mass.sum() == pytest.approx(347_460.0, rel=1e-5)
     assert t.blade.total_mass == pytest.approx(17_740.0, rel=0.01)
     assert t.rotor_radius == pytest.approx(63.0) and t.blade.rigid_torsion
-    assert (t.drivetrain.kind, t.generator.kind, t.pitch.kind) == ("ratio", "variable-speed", "second-order")
+    assert (t.drivetrain.kind, t.generator.kind, t.pitch.kind) == ("ratio", "variable-speed", "ideal")

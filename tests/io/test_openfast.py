@@ -223,3 +223,34 @@ def test_missing_openfast_io_names_the_extra(deck_folder, tmp_path, monkeypatch)
     monkeypatch.setitem(sys.modules, "openfast_io.FAST_reader", None)
     with pytest.raises(DeckError, match=re.escape("wecs-ocp[openfast]")):
         import_openfast(deck_folder / "NREL-5MW.fst", tmp_path / "out.toml")
+
+
+def _with_pa_mode(deck_folder, tmp_path, mode):
+    shutil.copytree(deck_folder, tmp_path / "deck")
+    discon = tmp_path / "deck" / "DISCON.IN"
+    text = discon.read_text()
+    assert re.search(r"^0(\s+)! PA_Mode", text, flags=re.MULTILINE)
+    discon.write_text(re.sub(r"^0(\s+)! PA_Mode", rf"{mode}\1! PA_Mode", text, flags=re.MULTILINE))
+    return tmp_path / "deck" / "NREL-5MW.fst"
+
+
+def test_pa_mode_0_is_the_ideal_actuator(imported):
+    """The deck's PA_Mode = 0 (ROSCO's actuator model off: ElastoDyn takes the command): kind "ideal", the limits of
+    DISCON.IN, no corner frequency."""
+    _, data = imported
+    assert data["pitch"]["kind"] == "ideal" and set(data["pitch"]) == {"kind", "pitch_min", "pitch_max", "pitch_rate_limit"}
+    assert _value(data, "pitch.pitch_rate_limit") == 0.1745 and _value(data, "pitch.pitch_max") == 1.57
+
+
+def test_pa_mode_2_is_the_second_order_actuator_at_roscos_corner_frequency(deck_folder, tmp_path):
+    out = tmp_path / "t.toml"
+    import_openfast(_with_pa_mode(deck_folder, tmp_path, 2), out)
+    pitch = tomllib.loads(out.read_text())["pitch"]
+    assert pitch["kind"] == "second-order"
+    assert pitch["natural_frequency"] == {"value": 3.14, "unit": "rad/s", "source": "DISCON.IN: PA_CornerFreq"}
+    assert pitch["damping_ratio"] == {"value": 0.707, "unit": "-", "source": "DISCON.IN: PA_Damping"}
+
+
+def test_pa_mode_1_is_refused(deck_folder, tmp_path):
+    with pytest.raises(DeckError, match="PA_Mode = 1.*first-order filter"):
+        import_openfast(_with_pa_mode(deck_folder, tmp_path, 1), tmp_path / "t.toml")

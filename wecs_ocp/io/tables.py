@@ -201,16 +201,22 @@ def _generator(m: Mapping) -> Table:
 
 
 def _pitch(m: Mapping) -> Table:
+    """The pitch drive as the deck runs it. ROSCO's ``PA_Mode`` filters the controller's own command
+    before ServoDyn hands it to ElastoDyn, which sets the blade pitch to it: with ``PA_Mode = 0`` the
+    blades take the command without a lag (kind ``ideal``); with 2 through the second-order filter
+    ``PA_CornerFreq``, ``PA_Damping`` (kind ``second-order``). ``PA_Mode = 1`` (a first-order filter)
+    has no actuator kind and is refused."""
     mode = m.ctrl("PA_Mode")
-    table: Table = {"kind": "second-order"}
-    for key, name, unit in (("natural_frequency", "PA_CornerFreq", "rad/s"), ("damping_ratio", "PA_Damping", "-")):
-        entry = m.discon(name, unit)
-        if mode == 2:
-            table[key] = entry
-            continue
-        why = (f"ROSCO's pitch-actuator model is off (PA_Mode = {mode:g}) and ElastoDyn's pitch follows the command "
-               f"without a lag; the tuned {name} of the deck's controller is taken for the actuator")
-        table[key] = m.assume(f"pitch.{key}", entry.value, unit, entry.source, why)
+    table: Table
+    if mode == 0:
+        table = {"kind": "ideal"}
+    elif mode == 2:
+        table = {"kind": "second-order", "natural_frequency": m.discon("PA_CornerFreq", "rad/s"),
+                 "damping_ratio": m.discon("PA_Damping", "-")}
+    else:
+        raise DeckError(f"{m.deck.files['DISCON']}: PA_Mode = {mode!r}; expected 0 (no actuator model: pitch kind "
+                        "'ideal') or 2 (the second-order filter: kind 'second-order'); the first-order filter (1) "
+                        "has no pitch-actuator kind")
     table["pitch_min"] = m.discon("PC_MinPit", "rad")
     table["pitch_max"] = m.discon("PC_MaxPit", "rad")
     table["pitch_rate_limit"] = m.discon("PC_MaxRat", "rad/s")
