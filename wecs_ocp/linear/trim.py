@@ -789,12 +789,18 @@ class _ControlledSolver:
         feather at that speed (steps of 0.5 to 6 deg by a secant estimate) until the torque it needs falls
         below ``torque``, then the joint solve from the interpolated bracket."""
         limit = self.model.turbine.pitch.pitch_max
+        # the actuators' pitch states in v: at rest they are the reference, so each step's guess starts them there
+        # (a fast actuator's rate reference saturates on a lagging guess, where its Jacobian loses the pitch)
+        at = {i: j for j, i in enumerate(self.prob.free)}
+        pitch_v = [at[i] for i in pitch_states(self.model) if i in at]
         w = self.hold_speed(omega_g, w[2], w)
         prev, step = w, np.radians(2.0)
         while w[1] > torque and w[2] < limit:
             trial = min(w[2] + step, limit)
             slope = (w[0] - prev[0]) / (w[2] - prev[2]) if w[2] != prev[2] else np.zeros_like(w[0])
-            prev, w = w, self.hold_speed(omega_g, trial, (w[0] + (trial - w[2]) * slope, w[1], trial))
+            v = w[0] + (trial - w[2]) * slope
+            v[pitch_v] = trial
+            prev, w = w, self.hold_speed(omega_g, trial, (v, w[1], trial))
             d_t = (w[1] - prev[1]) / (w[2] - prev[2])
             if d_t < 0:
                 step = float(np.clip(-1.2 * (w[1] - torque) / d_t, np.radians(0.5), np.radians(6.0)))
