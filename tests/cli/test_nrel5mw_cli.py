@@ -13,8 +13,9 @@ def test_info_lists_the_dq_preset_and_refuses_the_others(run):
     assert presets["dq"]["n_states"] > 400 and presets["dq"]["n_inputs"] == 5
     assert "no electrical frame" in presets["dq"]["description"]
     assert presets["paper"]["n_states"] is None and "use preset 'dq'" in presets["paper"]["unavailable"]
-    # the modal rotor's 6, the tower's 2, the collective actuator's 2, the drivetrain's 2, the converter lag's 1
-    assert presets["reduced"]["n_states"] == 13 and presets["reduced"]["n_inputs"] == 3
+    # the modal rotor's 6, the tower's 2, the drivetrain's 2, the converter lag's 1 (the ideal actuator has none)
+    assert presets["reduced"]["n_states"] == 11 and presets["reduced"]["n_inputs"] == 3
+    assert "collective ideal pitch actuator" in presets["reduced"]["description"]
     assert "torque-commanded" in presets["reduced"]["description"]
 
 
@@ -75,9 +76,9 @@ def test_simulate_eog_under_the_rosco_law(run, tmp_path):
     assert code == 0 and "simulate dq:" in err
     d = json.loads(out)
     assert d["controller"] == "baseline" and d["gearbox_vibration_max_m"] is None
-    assert d["rotor_speed_rpm"] == pytest.approx(12.1, rel=1e-3)         # measured 12.101
-    assert d["electrical_power_w"] == pytest.approx(5e6, rel=1e-3)       # measured 5.00005 MW
-    assert d["energy_balance_rel_error"] < 1e-4                          # measured 3.9e-5
+    assert d["rotor_speed_rpm"] == pytest.approx(12.1, rel=1e-3)         # measured 12.102
+    assert d["electrical_power_w"] == pytest.approx(5e6, rel=1e-3)       # measured 5.00025 MW
+    assert d["energy_balance_rel_error"] < 1e-4                          # measured 1.9e-5
     assert {p.name for p in tmp_path.iterdir()} == {f"{n}.png" for n in ("forces", "torques", "powers", "deflections",
                                                                             "wind")}
 

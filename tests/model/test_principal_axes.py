@@ -138,13 +138,21 @@ def test_the_bending_moment_on_the_pitch_is_what_closes_the_balance(rng):
 
 
 def test_the_assembled_turbine_closes_its_energy_balance_with_the_pitch_turning_bent_blades():
-    """The NREL 5 MW (6 sections, no aerodynamics, gravity bending the blades at rest) with a 0.3 rad pitch
+    """The NREL 5 MW (6 sections, no aerodynamics, gravity bending the blades at rest) with second-order actuators
+    (ROSCO's PA_CornerFreq 3.14 rad/s, PA_Damping 0.707: a drive whose rate turns the blades) on a 0.3 rad pitch
     ramp: dH/dt = external power - dissipation over the run, with the bending's moment on the pitch carrying
     a large share (measured: -2437 J of the 5898 J external work, balance 2.2e-7)."""
+    from dataclasses import replace
+
     from wecs_ocp import wind
+    from wecs_ocp.parameters import SecondOrderPitchParams
     from wecs_ocp.simulate import SimulationOptions, energy_balance_error, simulate
 
-    m = build_model(load_turbine("nrel5mw"), "dq", sections=6, aero="none")
+    t = load_turbine("nrel5mw")
+    p = t.pitch
+    lag = SecondOrderPitchParams(natural_frequency=3.14, damping_ratio=0.707, pitch_min=p.pitch_min, pitch_max=p.pitch_max,
+                                 pitch_rate_limit=p.pitch_rate_limit)
+    m = build_model(replace(t, pitch=lag), "dq", sections=6, aero="none")
     ramp = wind.step(0.0, 0.3, 0.2, 2.0, rise=1.0)
     r = simulate(m.dae, 2.0, np.zeros(m.dae.n_x), {"wind": 0.0, "generator_torque_ref": 0.0,
                                                     **dict.fromkeys(m.pitch_inputs(), ramp)},
