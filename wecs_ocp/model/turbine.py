@@ -747,7 +747,9 @@ def _reduced_powertrain(turbine: Turbine) -> _Parts:
     torque-commanded generator of the full model (:func:`_powertrain`), which are already a
     single spring and a lag."""
     if turbine.generator.kind == "variable-speed":
-        return _powertrain(turbine, PRESETS["dq"])
+        parts = _powertrain(turbine, PRESETS["dq"])
+        parts.comps = [_state_roles(c, {"theta_lss": "shaft_twist", "torque": "electromagnetic_torque"}) for c in parts.comps]
+        return parts
     heavy = with_changes(turbine, generator={"inertia": turbine.generator.inertia + lumped_inertia(turbine)})
     return _Parts(comps=[equivalent_shaft(turbine), induction_generator(heavy, "dq", stator_transients=False)],
                   bonds=[Bond("drivetrain.generator", "generator.shaft")],
@@ -760,6 +762,13 @@ def _servo_tags(servo: Component) -> Component:
     """The collective servo with its states' roles (current, rate, pitch) and family."""
     roles = {"current": "pitch_current", "pitch_rate": "pitch_rate", "pitch": "pitch"}
     return replace(servo, states=tuple(replace(s, role=roles[s.name], family="pitch") for s in servo.states))
+
+
+def _state_roles(comp: Component, roles: dict[str, str]) -> Component:
+    """``comp`` with the roles ``roles`` (state name -> role) on the states that have none: the
+    reduced preset's states all carry one (the MPC's control model addresses its states by role)."""
+    return replace(comp, states=tuple(replace(s, role=roles[s.name]) if s.name in roles and not s.role else s
+                                      for s in comp.states))
 
 
 def _bond_signals(comps: list[Component], bond: Bond) -> str:

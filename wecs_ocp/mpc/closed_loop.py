@@ -1,10 +1,19 @@
-"""Closed loop: the NMPC or the PI baseline against the full turbine, sample and hold, and its metrics.
+"""Closed loop: the NMPC or the baseline against the full turbine, sample and hold, and its metrics.
 
 Each sample k (t_k = k T_s): the plant is measured at t_k; the controller computes its command
 (the MPC: EKF update, solve, EKF prediction; the PI: from the measured power); the plant is
 integrated over [t_k, t_k+1] with the command held and the wind linear between its values at
 t_k and t_k+1 (:class:`~.plant.SampledPlant`). Both controllers start from the same steady
 state at the first wind sample and the pitch that gives rated power there (the control model's).
+
+The baseline (``controller="baseline"``) is the turbine's: the gain-scheduled PI on power
+(:mod:`.baseline`, ``"pi"``) for the fixed-speed turbine on the grid, and for a torque-commanded
+generator the ROSCO-like law of the turbine file's ``[controller]``
+(:class:`~wecs_ocp.control.RoscoController`, ``"rosco"``: torque and collective pitch, its wind
+the plant's hub wind as ROSCO's ``WE_Mode`` 0 reads it). With a torque-commanded generator the MPC
+commands the pitch reference and the generator torque follows the control model's torque law
+(:class:`~.model.TorqueLaw`, ROSCO's region-3 law) at the measured generator speed, held over the
+sample. A variable-speed plant starts from its controlled trim at the first wind sample.
 
 The full plant's physics beyond the section BEM in the hub wind (:class:`PlantOptions`): Øye's
 dynamic inflow and dynamic stall on every section, gravity on the blade sections as they turn
@@ -35,6 +44,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..control import RoscoController, RoscoMeasurement, rosco_params_from_turbine
 from ..errors import Interrupted, ParameterError, is_interrupt, sigint_received
 from ..model.aero.dynamic_inflow import DYNAMIC_INFLOW
 from ..model.aero.dynamic_stall import DYNAMIC_STALL
@@ -44,12 +54,15 @@ from ..wind import WindSeries
 from ..wind_field import WindBox
 from .baseline import GainScheduledPi, PiSettings, power_resonance
 from .estimator import EkfSettings, ExtendedKalmanFilter
-from .model import MEASUREMENTS, ControlModel, control_model
+from .model import ControlModel, control_model
 from .nmpc import MpcSolveError, MpcStep, NmpcController, NmpcSettings
 from .plant import ModelPlant, PlantSample, SampledPlant
 
 COLUMNS = ("time", "wind", "power", "generator_speed", "rotor_speed", "pitch", "pitch_rate", "current", "current_max",
-           "voltage", "command", "tower_top_acc", "tower_base_moment", "lss_torque", "blade_root_moment", "wind_estimate")
+           "voltage", "command", "tower_top_acc", "tower_base_moment", "lss_torque", "blade_root_moment", "wind_estimate",
+           "generator_torque")
+#: the controllers of :func:`run_closed_loop`
+CONTROLLERS = ("mpc", "baseline", "pi", "rosco")
 
 
 @dataclass(frozen=True)
@@ -118,6 +131,8 @@ class ClosedLoopSettings:
         The full plant's dynamic inflow, dynamic stall and gravity (default: none, none, the
         turbine file's gravity). The full-field wind is the run's wind (:func:`run_closed_loop`).
     nmpc : NmpcSettings; pi : PiSettings; ekf : EkfSettings
+    plant_sections : int, optional
+        Blade sections of the full plant (``build_model(..., sections=)``; default the turbine file's).
     """
 
     plant: str = "dq"
@@ -128,8 +143,11 @@ class ClosedLoopSettings:
     nmpc: NmpcSettings = field(default_factory=NmpcSettings)
     pi: PiSettings = field(default_factory=PiSettings)
     ekf: EkfSettings = field(default_factory=EkfSettings)
+    plant_sections: int | None = None
 
     def __post_init__(self) -> None:
+        if self.plant_sections is not None and not (isinstance(self.plant_sections, int) and self.plant_sections >= 1):
+            raise ParameterError(f"ClosedLoopSettings: plant_sections must be a whole number >= 1, got {self.plant_sections!r}")
         for label, value, allowed in (("plant", self.plant, ("dq", "paper", "model")),
                                       ("estimator", self.estimator, ("ekf", "full-state")),
                                       ("preview", self.preview, ("persistence", "perfect"))):
@@ -173,17 +191,20 @@ class ClosedLoopResult:
 
 def closed_loop_plant(turbine: Turbine, settings: ClosedLoopSettings, controller: str, model: ControlModel | None = None,
                       box: WindBox | None = None) -> SampledPlant | ModelPlant:
-    """The plant of ``settings`` for ``controller`` ("mpc": the motor voltages as its command, "pi":
-    the servos' position loop): the control ``model`` itself, or the full turbine with the plant
-    options (gravity through the turbine's ``environment.gravity``) sampling ``box`` if given, and
-    the map of its states onto the control model's if ``model`` is given (full-state feedback).
+    """The plant of ``settings`` for ``controller`` ("mpc": the control model's pitch input as its
+    command, the motor voltages of DC servos or the actuators' pitch references; "pi", "rosco": the
+    pitch references of the servos' position loop or of the actuators): the control ``model``
+    itself, or the full turbine with the plant options (gravity through the turbine's
+    ``environment.gravity``) sampling ``box`` if given, and the map of its states onto the control
+    model's if ``model`` is given (full-state feedback).
 
     Raises
     ------
     ParameterError
         Plant 'model' without the control ``model``.
     """
-    pitch_input = "voltage" if controller == "mpc" else "angle"
+    pitch_input = model.model.pitch_input if controller == "mpc" and model is not None else (
+        "voltage" if controller == "mpc" else "angle")
     if settings.plant == "model":
         if model is None:
             raise ParameterError("closed_loop_plant: plant 'model' is the control model itself: pass "
@@ -191,7 +212,7 @@ def closed_loop_plant(turbine: Turbine, settings: ClosedLoopSettings, controller
         return ModelPlant(model, settings.sample_time, pitch_input=pitch_input)
     o = settings.plant_options
     full = build_model(o.plant_turbine(turbine), settings.plant, pitch_input=pitch_input, dynamic_inflow=o.dynamic_inflow,
-                       dynamic_stall=o.dynamic_stall, wind_box=box)
+                       dynamic_stall=o.dynamic_stall, wind_box=box, sections=settings.plant_sections)
     return SampledPlant(full, settings.sample_time, roles=() if model is None else model.state_roles)
 
 
@@ -230,7 +251,10 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries | WindBox, t_end: float, 
         plant's sections sample as they turn; the controllers and the plant's hub input then take
         its rotor-effective wind (:func:`hub_wind`), and ``data["wind"]`` is that.
     t_end : float (s)
-    controller : {"mpc", "pi"}
+    controller : {"mpc", "baseline", "pi", "rosco"}
+        The NMPC, or the turbine's baseline: "baseline" is "rosco" for a torque-commanded generator
+        (the control model has a torque law), else "pi"; the result's ``controller`` names the law
+        that ran.
     settings : ClosedLoopSettings, optional
     model : ControlModel, optional
         The control model (built if not given, about 7 s).
@@ -242,20 +266,23 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries | WindBox, t_end: float, 
     Raises
     ------
     ParameterError
-        Unknown controller, t_end not positive, a box the run cannot take (:func:`hub_wind`).
+        Unknown controller, a baseline that does not fit the turbine, t_end not positive, a box the
+        run cannot take (:func:`hub_wind`).
     SimulationError
         The plant integration failed.
     Interrupted
         Ctrl-C; ``.partial`` is the ClosedLoopResult of the samples done (None before the first).
     """
     s = settings or ClosedLoopSettings()
-    if controller not in ("mpc", "pi"):
-        raise ParameterError(f"run_closed_loop: controller '{controller}' is not known; expected 'mpc' or 'pi'")
+    if controller not in CONTROLLERS:
+        raise ParameterError(f"run_closed_loop: controller '{controller}' is not known; expected one of "
+                             f"{', '.join(CONTROLLERS)}")
     if not t_end > 0:
         raise ParameterError(f"run_closed_loop: t_end must be positive, got {t_end}")
     box = wind if isinstance(wind, WindBox) else None
     wind = hub_wind(turbine, wind, t_end, s)
     cm = model or control_model(turbine)
+    controller = resolve_controller(cm, controller)
     Ts = s.sample_time
     n = int(round(t_end / Ts))
     times = Ts * np.arange(n + 1)
@@ -279,19 +306,28 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries | WindBox, t_end: float, 
         # by up to 7 m/s at 20 m/s
         ekf = ExtendedKalmanFilter(cm, Ts, cm.steady_state(float(v[0]), pitch=pitch0)[0], float(v[0]), s.ekf) \
             if s.estimator == "ekf" else None
-    else:
+    elif controller == "pi":
         pi_settings = s.pi
         if s.pi_notch and pi_settings.notch_frequency is None and isinstance(plant, SampledPlant):
             pi_settings = replace(pi_settings, notch_frequency=power_resonance(plant.model, float(np.mean(v))))
         pi = GainScheduledPi(cm, pi_settings, pitch0=pitch0)
+    torque = 0.0
+    if plant.torque_commanded:   # the trim's torque (the generator's state) as the first command
+        torque = plant.sample(x, command, float(v[0]), float(times[0])).generator_torque
+    if controller == "rosco":
+        rosco = _rosco(turbine, plant, x, command, float(v[0]), Ts)
+    voltage_input = cm.model.pitch_input == "voltage"
     try:
         for k in range(n):
-            meas: PlantSample = plant.sample(x, command, float(v[k]), float(times[k]))
+            meas: PlantSample = plant.sample(x, command, float(v[k]), float(times[k]), torque)
             wind_est = float(v[k])
-            if controller == "mpc":
+            if controller == "rosco":
+                torque, command = (float(c) for c in rosco.step(float(times[k]), np.array(
+                    [meas.generator_speed, meas.pitch, float(v[k]), meas.power, meas.generator_torque])))
+            elif controller == "mpc":
                 if ekf is not None:
-                    y = np.array([getattr(meas, name) for name in MEASUREMENTS])
-                    ekf.update(y, meas.voltage)
+                    y = np.array([getattr(meas, name) for name in cm.measurements])
+                    ekf.update(y, meas.voltage if voltage_input else command)
                     x_est, wind_est = ekf.state, ekf.wind
                 else:
                     x_est = plant.full_state(x, command, float(v[k]), float(times[k]))
@@ -311,14 +347,16 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries | WindBox, t_end: float, 
                         step = MpcStep(u=command, plan_x=np.zeros((0, cm.nx)), plan_u=np.array([command]), status=exc.status,
                                        success=False, iterations=0, solve_time=0.0, cost=float("nan"), fallback=True)
                 command = step.u
+                if cm.torque_law is not None:   # the generator follows the model's torque law
+                    torque = cm.torque_law(meas.generator_speed)
                 if ekf is not None:
                     ekf.predict(command)
             else:
                 command = pi.step(meas.power)
             rows.append([times[k], v[k], meas.power, meas.generator_speed, meas.rotor_speed, meas.pitch, meas.pitch_rate,
                          meas.current, meas.current_max, meas.voltage, command, meas.tower_top_acc, meas.tower_base_moment,
-                         meas.lss_torque, meas.blade_root_moment, wind_est])
-            x = plant.step(x, command, float(v[k]), float(v[k + 1]), float(times[k]))
+                         meas.lss_torque, meas.blade_root_moment, wind_est, meas.generator_torque])
+            x = plant.step(x, command, float(v[k]), float(v[k + 1]), float(times[k]), torque)
             if progress is not None:
                 progress(float(times[k + 1]), float(times[-1]))
     except (KeyboardInterrupt, RuntimeError, Interrupted) as exc:
@@ -326,11 +364,49 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries | WindBox, t_end: float, 
             raise
         t_stop = float(times[len(rows)])
         partial = _result(controller, rows, s, solve_times, iterations, fallbacks, cm,
-                          None if controller == "mpc" else pi.settings.notch_frequency) if rows else None
+                          pi.settings.notch_frequency if controller == "pi" else None) if rows else None
         raise Interrupted(f"interrupted at t = {t_stop:.4g} s ({controller} closed loop)", partial=partial,
                           time=t_stop) from None
     return _result(controller, rows, s, solve_times, iterations, fallbacks, cm,
-                   None if controller == "mpc" else pi.settings.notch_frequency)
+                   pi.settings.notch_frequency if controller == "pi" else None)
+
+
+def resolve_controller(model: ControlModel, controller: str) -> str:
+    """The law ``controller`` names for the turbine of ``model``: "baseline" is "rosco" when the control
+    model has a torque law (a torque-commanded generator), else "pi".
+
+    Raises
+    ------
+    ParameterError
+        "pi" (the fixed-speed turbine's PI on power, designed on a voltage-driven servo) for a
+        torque-commanded generator, or "rosco" for a turbine without one.
+    """
+    variable = model.torque_law is not None
+    if controller == "baseline":
+        return "rosco" if variable else "pi"
+    if controller == "pi" and (variable or model.model.pitch_input != "voltage"):
+        raise ParameterError(f"run_closed_loop: the PI baseline ('pi') is the fixed-speed turbine's (a PI on power through "
+                             f"the DC servo); {model.turbine.name} has a torque-commanded generator: use 'baseline' "
+                             "(its ROSCO-like law, 'rosco')")
+    if controller == "rosco" and not variable:
+        raise ParameterError(f"run_closed_loop: the ROSCO-like law ('rosco') commands a generator's torque; "
+                             f"{model.turbine.name}'s generator is on the grid: use 'baseline' (its PI, 'pi')")
+    return controller
+
+
+def _rosco(turbine: Turbine, plant: SampledPlant, x: np.ndarray, pitch: float, wind: float,
+           sample_time: float) -> RoscoController:
+    """The ROSCO-like law of the turbine file at the sample time, started at the plant's state ``x``
+    (ROSCO's first call at its measurements: filters at rest); its inputs and measurements named
+    by the plant's signals of their roles."""
+    sig, dae = plant.model.signals, plant.model.dae
+    torque_name = dae.role_name("u", "generator_torque_ref")
+    first = plant.sample(x, pitch, wind)   # the generator's torque is its state (the converter's lag)
+    initial = RoscoMeasurement(first.generator_speed, first.pitch, wind, first.power, first.generator_torque)
+    measured = (sig["generator_speed"], sig["pitch1"], dae.role_name("u", "wind"), sig["electrical_power"],
+                sig["electromagnetic_torque"])
+    return RoscoController(rosco_params_from_turbine(turbine), sample_time=sample_time,
+                           inputs=(torque_name, plant.model.pitch_inputs()[0]), measured=measured, initial=initial)
 
 
 def _result(controller: str, rows: list[list[float]], s: ClosedLoopSettings, solve_times: list[float],
@@ -338,7 +414,7 @@ def _result(controller: str, rows: list[list[float]], s: ClosedLoopSettings, sol
             notch_frequency: float | None) -> ClosedLoopResult:
     arr = np.array(rows)
     p = cm.params
-    limits = {k: p[k] for k in ("voltage_limit", "current_limit", "pitch_min", "pitch_max", "pitch_rate_limit")}
+    limits = {k: p[k] for k in ("voltage_limit", "current_limit", "pitch_min", "pitch_max", "pitch_rate_limit") if k in p}
     return ClosedLoopResult(controller=controller, data={c: arr[:, j] for j, c in enumerate(COLUMNS)}, settings=s,
                             solve_times=np.array(solve_times), iterations=np.array(iterations, dtype=float),
                             fallbacks=fallbacks, limits=limits, rated_power=p["rated_power"],
@@ -359,9 +435,10 @@ def constraint_violation(result: ClosedLoopResult) -> float:
     """The largest violation of the servo's limits, as a fraction of the limit (0: none)."""
     d, lim = result.data, result.limits
     span = lim["pitch_max"] - lim["pitch_min"]
-    parts = [np.abs(d["voltage"]) / lim["voltage_limit"] - 1, d["current_max"] / lim["current_limit"] - 1,
-             np.abs(d["pitch_rate"]) / lim["pitch_rate_limit"] - 1, (lim["pitch_min"] - d["pitch"]) / span,
+    parts = [np.abs(d["pitch_rate"]) / lim["pitch_rate_limit"] - 1, (lim["pitch_min"] - d["pitch"]) / span,
              (d["pitch"] - lim["pitch_max"]) / span]
+    if "voltage_limit" in lim:   # a DC servo's
+        parts += [np.abs(d["voltage"]) / lim["voltage_limit"] - 1, d["current_max"] / lim["current_limit"] - 1]
     return float(max(0.0, *(float(np.max(q)) for q in parts)))
 
 

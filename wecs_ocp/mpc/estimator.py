@@ -3,8 +3,9 @@
 Augmented state z = (x, V): the fourteen states of :mod:`.model` and the rotor-effective wind V,
 a random walk. Prediction over one sample with the held voltage: x+ = F(x, u, V) (CasADi's
 fixed-step Runge-Kutta integrator, ``rk``, ten steps), V+ = V; covariance P+ = A P A^T + Q with
-A = dF/dz (exact, CasADi). Update with the measurements of :data:`~.model.MEASUREMENTS`
-(generator speed, pitch, motor current, tower-top fore-aft acceleration, electrical power).
+A = dF/dz (exact, CasADi). Update with the measurements of :data:`~.model.MEASUREMENTS` the model has
+(:attr:`~.model.ControlModel.measurements`: generator speed, pitch, motor current (a DC servo's),
+tower-top fore-aft acceleration, electrical power).
 
 The process noise is given per state in physical terms (:attr:`EkfSettings.process_std`): the
 blade modes' deflection rates relative to the body they ride on and the generator speed referred
@@ -33,7 +34,7 @@ from .model import MEASUREMENTS, ControlModel
 PROCESS_STD = {"rotor_speed": 1e-3, "collective_edge": 1e-3, "collective_edge_rate": 1e-3, "collective_flap": 1e-3,
                "collective_flap_rate": 1e-3, "tower_top_fa_deflection": 1e-4, "tower_top_fa_velocity": 1e-3,
                "pitch_current": 0.5, "pitch_rate": 1e-3, "pitch": 1e-4, "shaft_twist": 1e-5, "rotor_flux_d": 1e-4,
-               "rotor_flux_q": 1e-4, "generator_speed": 1e-3}
+               "rotor_flux_q": 1e-4, "generator_speed": 1e-3, "electromagnetic_torque": 10.0}
 
 #: default measurement noise of the sensors whose noise does not scale with the turbine: generator
 #: speed (rad/s), pitch (rad), tower-top acceleration (m/s^2)
@@ -46,12 +47,15 @@ POWER_STD_RATIO = 2 / 15
 
 
 def measurement_std(model: ControlModel) -> tuple[float, ...]:
-    """The default measurement noise (SI) of :data:`~.model.MEASUREMENTS` for ``model``'s turbine:
-    :data:`SENSOR_STD`, :data:`CURRENT_STD_RATIO` x the current limit, :data:`POWER_STD_RATIO` x the
-    rated power (0.5 A and 1e5 W on the paper's turbine)."""
+    """The default measurement noise (SI) of the model's measurements
+    (:attr:`~.model.ControlModel.measurements`) for ``model``'s turbine: :data:`SENSOR_STD`,
+    :data:`CURRENT_STD_RATIO` x the current limit, :data:`POWER_STD_RATIO` x the rated power (0.5 A
+    and 1e5 W on the paper's turbine)."""
     p = model.params
-    values = {**SENSOR_STD, "current": CURRENT_STD_RATIO * p["current_limit"], "power": POWER_STD_RATIO * p["rated_power"]}
-    return tuple(float(values[m]) for m in MEASUREMENTS)
+    values = {**SENSOR_STD, "power": POWER_STD_RATIO * p["rated_power"]}
+    if "current" in model.measurements:
+        values["current"] = CURRENT_STD_RATIO * p["current_limit"]
+    return tuple(float(values[m]) for m in model.measurements)
 
 
 @dataclass(frozen=True)
@@ -74,9 +78,10 @@ class EkfSettings:
         resonance and the MPC fed it back (14 m/s, 30 s, seed 1, dq plant: power RMS error
         165 kW against 124 kW at 0.02 m/s). With the flexible model, 0.04 m/s gave the same
         power error as 0.02 m/s (110 kW) with more pitch travel (68 against 58 deg).
-    measurement_std : (5,) tuple, optional
-        Generator speed (rad/s), pitch (rad), current (A), tower-top acceleration (m/s^2), power (W);
-        default :func:`measurement_std` of the control model. The power's (1e5 W on the paper's
+    measurement_std : tuple, optional
+        One per measurement of the control model (:attr:`~.model.ControlModel.measurements`):
+        generator speed (rad/s), pitch (rad), current (A, a DC servo's), tower-top acceleration
+        (m/s^2), power (W); default :func:`measurement_std` of the control model. The power's (1e5 W on the paper's
         turbine) is not sensor noise: the dq plant's electrical power carries content
         above 5 Hz that the control model does not (the stator flux and the high edge/drivetrain
         modes; 99 % of the one-sample prediction error of the MPC's model, 14 m/s, and 42 % of
@@ -94,9 +99,9 @@ class EkfSettings:
 
     def __post_init__(self) -> None:
         given = () if self.measurement_std is None else self.measurement_std
-        if self.measurement_std is not None and len(given) != len(MEASUREMENTS):
-            raise ParameterError(f"EkfSettings: expected {len(MEASUREMENTS)} measurement standard deviations, got "
-                                 f"{len(given)}")
+        if self.measurement_std is not None and not 1 <= len(given) <= len(MEASUREMENTS):
+            raise ParameterError(f"EkfSettings: expected one measurement standard deviation per measurement (at most "
+                                 f"{len(MEASUREMENTS)}: {', '.join(MEASUREMENTS)}), got {len(given)}")
         if min(*self.process_std.values(), self.wind_std, *given) <= 0:
             raise ParameterError("EkfSettings: every standard deviation must be positive")
 
@@ -123,11 +128,14 @@ class ExtendedKalmanFilter:
         missing = sorted(set(model.state_roles) - set(s.process_std))
         if missing:
             raise ParameterError(f"EkfSettings: no process noise for the state role(s) {', '.join(missing)}")
+        if s.measurement_std is not None and len(s.measurement_std) != len(model.measurements):
+            raise ParameterError(f"EkfSettings: the control model measures {', '.join(model.measurements)}; expected "
+                                 f"{len(model.measurements)} measurement standard deviations, got {len(s.measurement_std)}")
         z, u = ca.MX.sym("z", nx + 1), ca.MX.sym("u")
         F = ca.integrator("ekf_sample", "rk", {"x": z, "p": u, "ode": ca.vertcat(model.ode(z[:nx], u, z[nx]), 0)},
                           0.0, sample_time, {"number_of_finite_elements": s.rk4_steps})
         zn = F(x0=z, p=u)["xf"]
-        rows = [model.output_index(n) for n in MEASUREMENTS]
+        rows = [model.output_index(n) for n in model.measurements]
         y = model.output(z[:nx], u, z[nx])[rows]
         self._predict = ca.Function("ekf_predict", [z, u], [zn, ca.jacobian(zn, z)])
         self._measure = ca.Function("ekf_measure", [z, u], [y, ca.jacobian(y, z)])
@@ -148,7 +156,8 @@ class ExtendedKalmanFilter:
         return float(self.z[-1])
 
     def update(self, measurement: np.ndarray, u: float) -> None:
-        """Correct with the measurements (5,) at the current instant (``u``: the voltage applied)."""
+        """Correct with the measurements (:attr:`~.model.ControlModel.measurements`) at the current
+        instant (``u``: the pitch input applied)."""
         y, H = (np.array(v) for v in self._measure(self.z, u))
         S = H @ self.P @ H.T + self.R
         K = np.linalg.solve(S, H @ self.P).T

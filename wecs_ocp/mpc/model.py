@@ -22,6 +22,16 @@ current-limiting stage (the NMPC keeps within them by its bounds; the plant,
 (:func:`wecs_ocp.linear.linearize.linearize`). States are addressed by their DAE name or their
 role (``rotor_speed``, ``generator_speed``, ``pitch``, ``pitch_rate``, ``pitch_current``,
 ``tower_top_fa_deflection``, ``tower_top_fa_velocity``).
+
+A variable-speed turbine (a torque-commanded generator, the NREL 5 MW) has the same view of its
+own reduced preset (12 states: no rotor flux, no motor current; the ratio drivetrain's twist, the
+generator speed and the converter's torque instead). Its pitch input, found by its role, is the
+collective reference ``pitch_ref`` (rad) of the second-order actuator, whose limits (the pitch
+range, the rate limit) stay in the model; its generator torque command follows the region-3 law
+of the turbine file's ``[controller]`` (:class:`TorqueLaw`, ROSCO's ``VS_ConstPower``), closed
+inside ``ode`` so that the NMPC predicts the torque the turbine will apply. The steady state is
+then the controlled trim (:func:`wecs_ocp.linear.trim.controlled_trim`), where the law gives the
+trim's torque.
 """
 from __future__ import annotations
 
@@ -32,24 +42,69 @@ import casadi as ca
 import control
 import numpy as np
 
-from ..errors import ModelError, ParameterError
+from ..errors import ModelError, ParameterError, TrimError
 from ..linear.linearize import linearize
 from ..linear.surface import cached_surface, rated_wind
-from ..linear.trim import steady_state
+from ..linear.trim import operating_point, steady_state
 from ..model.aero.surface import AeroSurface
-from ..model.drivetrain.generator import synchronous_speed
+from ..model.drivetrain.generator import nominal_rotor_speed
 from ..model.structure.modal_rotor import rotor_blade_modes
 from ..model.turbine import TurbineModel, build_model
-from ..parameters import Turbine
+from ..parameters import PitchParams, SecondOrderPitchParams, Turbine
 
-#: the view's outputs and the preset's signals that carry them (SI)
+#: the view's outputs and the preset's signals that carry them (SI), those the preset has, in this order
 OUTPUTS = {"power": "electrical_power", "generator_speed": "generator_speed", "tower_top_acc": "tower_top_acc",
            "tower_base_moment": "tower_base_moment", "lss_torque": "lss_torque", "current": "pitch_current1",
            "pitch": "pitch1", "pitch_rate": "pitch_rate1", "rotor_speed": "rotor_speed", "aero_torque": "aero_torque",
-           "thrust": "thrust", "tsr": "tsr", "aero_power": "aero_power"}
-#: the measurements of the estimator, in this order (SI): generator speed, pitch, motor current,
-#: tower-top fore-aft acceleration, electrical power
+           "thrust": "thrust", "tsr": "tsr", "aero_power": "aero_power", "generator_torque": "electromagnetic_torque"}
+#: the measurements of the estimator, in this order (SI), those the model has: generator speed,
+#: pitch, motor current (a DC servo's), tower-top fore-aft acceleration, electrical power
 MEASUREMENTS = ("generator_speed", "pitch", "current", "tower_top_acc", "power")
+
+
+@dataclass(frozen=True)
+class TorqueLaw:
+    """The region-3 generator torque of the turbine file's ``[controller]`` (ROSCO's ``VS_ConstPower``,
+    read as the baseline law reads it, :func:`~wecs_ocp.control.rosco_params_from_turbine`): with
+    ``constant_power`` T = min(P_rated / (eta omega_g), T_max) (``VS_RtPwr``, ``VS_GenEff``,
+    ``VS_MaxTq``), else the rated torque ``VS_RtTq`` (N m, on the generator speed omega_g, rad/s)."""
+
+    constant_power: bool
+    rated_power: float
+    efficiency: float
+    rated_torque: float
+    max_torque: float
+
+    @classmethod
+    def from_turbine(cls, turbine: Turbine) -> TorqueLaw:
+        """The law of ``turbine``'s controller table.
+
+        Raises
+        ------
+        ParameterError
+            The turbine file has no ``[controller]`` table.
+        """
+        if turbine.controller is None:
+            raise ParameterError(f"{turbine.name}: the control model of a torque-commanded generator closes the region-3 "
+                                 "torque law of the turbine file's [controller] table (ROSCO's VS_ConstPower, VS_RtPwr, "
+                                 "VS_GenEff, VS_RtTq, VS_MaxTq); the file has none")
+        from ..control import rosco_params_from_turbine
+
+        p = rosco_params_from_turbine(turbine)
+        return cls(constant_power=bool(p.vs_const_power), rated_power=p.vs_rt_pwr, efficiency=p.vs_gen_eff,
+                   rated_torque=p.vs_rt_tq, max_torque=p.vs_max_tq)
+
+    def symbolic(self, omega_g: ca.SX) -> ca.SX:
+        """The torque command (N m) at the generator speed ``omega_g`` (rad/s), SX."""
+        if not self.constant_power:
+            return ca.SX(self.rated_torque)
+        return ca.fmin(self.rated_power / (self.efficiency * ca.fmax(omega_g, 1e-3)), self.max_torque)
+
+    def __call__(self, omega_g: float) -> float:
+        """The torque command (N m) at the generator speed ``omega_g`` (rad/s)."""
+        if not self.constant_power:
+            return self.rated_torque
+        return min(self.rated_power / (self.efficiency * max(float(omega_g), 1e-3)), self.max_torque)
 
 
 @dataclass(frozen=True, eq=False)
@@ -59,11 +114,14 @@ class ControlModel:
     Attributes
     ----------
     model : TurbineModel
-        The assembled ``reduced`` preset (``pitch_input="voltage"``).
+        The assembled ``reduced`` preset (``pitch_input="voltage"`` for a DC servo, ``"angle"`` for a
+        second-order actuator).
     surface : AeroSurface
     ode : ca.Function
-        ``(x (14,), u (1,) V, wind (1,) m/s) -> xdot``: the DAE's state equations less the azimuth's,
-        the motor voltage applied as commanded (the drive's limits left out).
+        ``(x (nx,), u (1,), wind (1,) m/s) -> xdot``: the DAE's state equations less the azimuth's;
+        u the pitch input (:attr:`pitch_input`): the motor voltage (V) applied as commanded (the
+        drive's limits left out), or the pitch reference (rad) of the second-order law (the
+        actuator's limits left out likewise); the torque law closed if any.
     output : ca.Function
         ``(x, u, wind) -> y`` with the :data:`OUTPUTS` in order (SI).
     energy : ca.Function
@@ -73,9 +131,18 @@ class ControlModel:
         Limits, inertias and the operating values (SI): ``rated_power``, ``efficiency`` (electrical
         over aerodynamic power at rated, from the trim at the load-shape wind), ``rated_wind``
         (where the surface at the finest pitch gives rated power with that efficiency),
-        ``omega_sync`` (rotor side), ``gear_ratio``, the servo's limits.
-    nominal : (14,) array
+        ``rated_rotor_speed`` (:func:`~wecs_ocp.model.drivetrain.generator.nominal_rotor_speed`:
+        the synchronous speed over the gear ratio, or the rated generator speed over it),
+        ``gear_ratio``, the pitch range and rate limit, the bounds of the pitch input
+        (``input_min``, ``input_max``: +-the voltage limit, or the pitch range) and its scale
+        ``input_scale`` (the voltage limit, or the pitch the rate limit covers in 1 s), and the DC
+        servo's ``voltage_limit``, ``current_limit`` and ``armature_resistance`` where it has them,
+        or the second-order actuator's ``rate_reference_gain`` w / (2 zeta) (1/s: its rate
+        reference per pitch error).
+    nominal : (nx,) array
         The steady state at rated power at the load shapes' wind (the NMPC's scaling offset).
+    torque_law : TorqueLaw or None
+        The generator torque law closed in ``ode`` (a torque-commanded generator), or None.
     """
 
     model: TurbineModel
@@ -85,6 +152,7 @@ class ControlModel:
     energy: ca.Function
     params: dict[str, float] = field(default_factory=dict)
     nominal: np.ndarray | None = None
+    torque_law: TorqueLaw | None = None
 
     @property
     def turbine(self) -> Turbine:
@@ -115,6 +183,25 @@ class ControlModel:
     def nx(self) -> int:
         return len(self.states)
 
+    @property
+    def pitch_input(self) -> str:
+        """The DAE input the view's u is (by its role: ``pitch_voltage`` or ``pitch_ref``)."""
+        return self.model.pitch_inputs()[0]
+
+    @cached_property
+    def outputs(self) -> tuple[str, ...]:
+        """The view's outputs (:data:`OUTPUTS` the preset has), in the order of ``output``'s rows."""
+        return _outputs(self.model)
+
+    @cached_property
+    def measurements(self) -> tuple[str, ...]:
+        """The estimator's measurements (:data:`MEASUREMENTS` the model has), in this order."""
+        return tuple(m for m in MEASUREMENTS if m in self.outputs)
+
+    def has(self, role: str) -> bool:
+        """Whether the view has a state of ``role``."""
+        return role in self.state_roles
+
     def index(self, name: str) -> int:
         """Position of a state by its DAE name or its role."""
         dae = self.model.dae
@@ -127,9 +214,9 @@ class ControlModel:
         return self.states.index(full)
 
     def output_index(self, name: str) -> int:
-        if name not in OUTPUTS:
-            raise ParameterError(f"control model: no output '{name}'; outputs are {', '.join(OUTPUTS)}")
-        return list(OUTPUTS).index(name)
+        if name not in self.outputs:
+            raise ParameterError(f"control model: no output '{name}'; outputs are {', '.join(self.outputs)}")
+        return self.outputs.index(name)
 
     def physical_map(self) -> np.ndarray:
         """T (14, 14): the states from their physical counterparts, x = T x_phys, where x_phys has
@@ -153,23 +240,45 @@ class ControlModel:
         """Equilibrium at ``wind`` (m/s): at a given ``pitch`` (rad), or at the pitch that gives ``power`` (W),
         Newton starting from ``pitch_guess`` (rad; default the nominal state's pitch).
 
+        With a torque law (:attr:`torque_law`) the equilibrium is the controlled trim
+        (:func:`~wecs_ocp.linear.trim.controlled_trim`: the generator speed at the pitch loop's set
+        point above rated), whose torque is the law's; a ``pitch`` given must be that trim's.
+
         Returns
         -------
-        x : (14,) array
+        x : (nx,) array
             The state.
-        voltage : float (V)
-            The motor voltage that holds the pitch.
+        command : float
+            The pitch input that holds it: the motor voltage (V) or the pitch reference (rad).
 
         Raises
         ------
         TrimError
-            The trim did not converge (for a power target, the wind may be below rated).
+            The trim did not converge (for a power target, the wind may be below rated); with a
+            torque law, the controlled trim is not an equilibrium of the law (below rated).
+        ParameterError
+            With a torque law, a ``pitch`` other than the controlled trim's.
         """
         if (pitch is None) == (power is None):
             raise ParameterError("steady_state: give exactly one of pitch or power")
+        if self.torque_law is not None:
+            return self._controlled(wind, pitch)
         start = pitch_guess if pitch_guess is not None else self._pitch_guess()
         op = steady_state(self.model, wind, pitch if pitch is not None else start, power=power)
-        return op.x[_kept(self.model)], float(op.u[self.model.dae.index("u", "pitch_voltage")])
+        return op.x[_kept(self.model)], float(op.u[self.model.dae.index("u", self.pitch_input)])
+
+    def _controlled(self, wind: float, pitch: float | None) -> tuple[np.ndarray, float]:
+        op = operating_point(self.model, wind)
+        if pitch is not None and abs(pitch - op.pitch) > 1e-6:
+            raise ParameterError(f"control model: with the torque law closed the steady state at {wind:g} m/s is the "
+                                 f"controlled trim's, pitch {np.degrees(op.pitch):.4f} deg; got {np.degrees(pitch):.4f} deg")
+        x, u = op.x[_kept(self.model)], float(op.pitch)
+        residual = float(np.max(np.abs(np.array(self.ode(x, u, wind)).ravel())))
+        if residual > 1e-6:
+            raise TrimError(f"control model at {wind:g} m/s: the controlled trim ({op.meta.get('region', '')}) is no "
+                            f"equilibrium of the region-3 torque law (largest state derivative {residual:.3g}); the "
+                            "control model holds the law above rated wind only")
+        return x, u
 
     def _pitch_guess(self) -> float:
         return float(self.nominal[self.index("pitch")]) if self.nominal is not None else self.turbine.pitch.pitch_min
@@ -178,9 +287,12 @@ class ControlModel:
         """The model linearised at its equilibrium at ``wind`` (m/s) and ``pitch`` (rad)
         (:func:`~wecs_ocp.linear.linearize.linearize`, azimuth removed): input the motor voltage
         (V), outputs :data:`OUTPUTS`, states :attr:`states`."""
+        if self.torque_law is not None:
+            raise ParameterError("ControlModel.linear: the linearisation with the torque law closed is not provided; "
+                                 "linearise the reduced preset at its controlled trim (wecs-ocp linearize --preset reduced)")
         op = steady_state(self.model, wind, pitch)
-        sys = linearize(op, outputs=[self.model.signals[s] for s in OUTPUTS.values()], inputs=["pitch_voltage"])
-        return control.ss(sys.A, sys.B, sys.C, sys.D, inputs=["voltage"], outputs=list(OUTPUTS), states=self.states)
+        sys = linearize(op, outputs=[self.model.signals[OUTPUTS[s]] for s in self.outputs], inputs=[self.pitch_input])
+        return control.ss(sys.A, sys.B, sys.C, sys.D, inputs=["voltage"], outputs=list(self.outputs), states=self.states)
 
 
 def _kept(model: TurbineModel) -> list[int]:
@@ -189,7 +301,11 @@ def _kept(model: TurbineModel) -> list[int]:
     return [i for i in range(model.dae.n_x) if i not in cyclic]
 
 
-def _view(model: TurbineModel) -> tuple[ca.Function, ca.Function, ca.Function]:
+def _outputs(model: TurbineModel) -> tuple[str, ...]:
+    return tuple(k for k, v in OUTPUTS.items() if v in model.signals)
+
+
+def _view(model: TurbineModel, law: TorqueLaw | None) -> tuple[ca.Function, ca.Function, ca.Function]:
     """ode, output and energy of the view as SX Functions of (x, u, wind)."""
     dae = model.dae
     kept = _kept(model)
@@ -198,23 +314,37 @@ def _view(model: TurbineModel) -> tuple[ca.Function, ca.Function, ca.Function]:
     for k, i in enumerate(kept):
         full[i] = x[k]
     inputs = ca.SX.zeros(dae.n_u)
-    inputs[dae.index("u", "wind")] = wind
-    inputs[dae.index("u", "pitch_voltage")] = u
-    inputs[dae.index("u", "grid_voltage")] = 1.0
+    inputs[dae.role("u", "wind")] = wind
+    inputs[dae.index("u", model.pitch_inputs()[0])] = u
+    if dae.find("u", role="grid_voltage"):
+        inputs[dae.role("u", "grid_voltage")] = 1.0
+    if law is not None:   # the generator's torque command from its speed (the region-3 law)
+        inputs[dae.role("u", "generator_torque_ref")] = law.symbolic(full[dae.role("x", "generator_speed")])
     args = (0.0, full, ca.SX(0, 1), inputs, ca.SX(0, 1))
     xdot = dae.function(*args)[0][kept]
-    # the drive's limits left out: the armature equation L i' = v_a - R i - k N w (pitch_servo)
-    # with the commanded voltage for the applied one. The NMPC keeps the voltage and the current
-    # within them by its bounds; a clip inside the NLP is a kink with a zero gradient beyond it,
-    # where the current-limiting stage binds from about 2/3 of the voltage limit at half the
-    # current limit (docs/mpc.md: IPOPT's iterations, fatrop's failures, the qrqp RTI's QPs).
-    applied = dae.output_function(*args)[dae.role("y", "pitch_voltage_applied")]
-    i_cur = kept.index(dae.role("x", "pitch_current"))
-    xdot[i_cur] += (u - applied) / model.turbine.pitch.armature_inductance
+    if dae.find("y", role="pitch_voltage_applied"):
+        # the drive's limits left out: the armature equation L i' = v_a - R i - k N w (pitch_servo)
+        # with the commanded voltage for the applied one. The NMPC keeps the voltage and the current
+        # within them by its bounds; a clip inside the NLP is a kink with a zero gradient beyond it,
+        # where the current-limiting stage binds from about 2/3 of the voltage limit at half the
+        # current limit (docs/mpc.md: IPOPT's iterations, fatrop's failures, the qrqp RTI's QPs).
+        applied = dae.output_function(*args)[dae.role("y", "pitch_voltage_applied")]
+        i_cur = kept.index(dae.role("x", "pitch_current"))
+        xdot[i_cur] += (u - applied) / model.turbine.pitch.armature_inductance
+    elif isinstance(model.turbine.pitch, SecondOrderPitchParams):
+        # the actuator's limits left out likewise: theta'' = w^2 (u - theta) - 2 zeta w theta', the
+        # second-order law that second_order_pitch_actuator follows inside its limits. The NMPC keeps
+        # u within the pitch range and the rate reference w / (2 zeta) (u - theta) within the rate
+        # limit by its constraints (then the plant's actuator is this law exactly); the clips inside
+        # the NLP stopped IPOPT at its iteration limit after a 1 m/s wind step at 14 m/s
+        pa = model.turbine.pitch
+        w, zeta = pa.natural_frequency, pa.damping_ratio
+        i_rate, i_pitch = kept.index(dae.role("x", "pitch_rate")), kept.index(dae.role("x", "pitch"))
+        xdot[i_rate] = w * w * (u - x[i_pitch]) - 2.0 * zeta * w * x[i_rate]
     # common subexpressions eliminated: the assembled DAE repeats the ports' expressions (about
     # a quarter of the operations), and every NLP of the MPC evaluates these at each stage
     xdot = ca.cse(xdot)
-    rows = [dae.index("y", model.signals[s]) for s in OUTPUTS.values()]
+    rows = [dae.index("y", model.signals[OUTPUTS[s]]) for s in _outputs(model)]
     y = ca.cse(dae.output_function(*args)[rows])
     e = dae.energy_function(*args)
     io = ([x, u, wind], ["x", "u", "wind"])
@@ -226,27 +356,45 @@ def _view(model: TurbineModel) -> tuple[ca.Function, ca.Function, ca.Function]:
 def control_model(turbine: Turbine, surface: AeroSurface | None = None) -> ControlModel:
     """The control model of ``turbine`` (see the module docstring).
 
+    The pitch input is the servo's: the motor voltage of a DC servo, the pitch reference of a
+    second-order actuator (which takes no voltage); a torque-commanded generator gets the torque
+    law of the turbine's controller table (:class:`TorqueLaw`).
+
     Parameters
     ----------
     turbine : Turbine
     surface : AeroSurface, optional
         Default: :func:`~wecs_ocp.linear.surface.cached_surface` of the turbine (computed once).
+
+    Raises
+    ------
+    ParameterError
+        A torque-commanded generator without the turbine file's ``[controller]`` table.
     """
     surf = surface or cached_surface(turbine)
-    model = build_model(turbine, "reduced", pitch_input="voltage", surface=surf)
-    ode, output, energy = _view(model)
     pp = turbine.pitch
+    voltage = isinstance(pp, PitchParams)
+    model = build_model(turbine, "reduced", pitch_input="voltage" if voltage else "angle", surface=surf)
     dae = model.dae
-    params = {"rated_power": turbine.turbine.rated_power, "omega_sync": synchronous_speed(turbine) / turbine.gearbox.ratio,
-              "gear_ratio": turbine.gearbox.ratio, "armature_resistance": pp.armature_resistance,
-              "voltage_limit": pp.voltage_limit, "current_limit": pp.current_limit, "pitch_min": pp.pitch_min,
-              "pitch_max": pp.pitch_max, "pitch_rate_limit": pp.pitch_rate_limit}
+    law = TorqueLaw.from_turbine(turbine) if dae.find("u", role="generator_torque_ref") else None
+    ode, output, energy = _view(model, law)
+    ratio = turbine.drivetrain.ratio
+    params = {"rated_power": turbine.turbine.rated_power, "rated_rotor_speed": nominal_rotor_speed(turbine),
+              "gear_ratio": ratio, "pitch_min": pp.pitch_min, "pitch_max": pp.pitch_max,
+              "pitch_rate_limit": pp.pitch_rate_limit}
+    if voltage:
+        params.update(armature_resistance=pp.armature_resistance, voltage_limit=pp.voltage_limit,
+                      current_limit=pp.current_limit, input_min=-pp.voltage_limit, input_max=pp.voltage_limit,
+                      input_scale=pp.voltage_limit)
+    else:
+        params.update(input_min=pp.pitch_min, input_max=pp.pitch_max, input_scale=pp.pitch_rate_limit * 1.0,
+                      rate_reference_gain=pp.natural_frequency / (2.0 * pp.damping_ratio))
     wind = surf.load_shape["wind"]
-    op = steady_state(model, wind, surf.load_shape["pitch"], power=params["rated_power"])
+    op = (steady_state(model, wind, surf.load_shape["pitch"], power=params["rated_power"]) if law is None
+          else operating_point(model, wind))
     y = op.outputs()
     efficiency = float(y[dae.index("y", model.signals["electrical_power"])] / y[dae.index("y", model.signals["aero_power"])])
     params["efficiency"] = efficiency
-    params["rated_wind"] = rated_wind(surf, params["rated_power"] / efficiency, pp.pitch_min, params["omega_sync"])
+    params["rated_wind"] = rated_wind(surf, params["rated_power"] / efficiency, pp.pitch_min, params["rated_rotor_speed"])
     return ControlModel(model=model, surface=surf, ode=ode, output=output, energy=energy, params=params,
-                        nominal=op.x[_kept(model)])
-
+                        nominal=op.x[_kept(model)], torque_law=law)

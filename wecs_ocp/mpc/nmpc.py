@@ -1,4 +1,4 @@
-"""Nonlinear MPC of the collective pitch servo (motor voltage), direct collocation, IPOPT.
+"""Nonlinear MPC of the collective pitch servo (motor voltage) or actuator (pitch reference), direct collocation, IPOPT.
 
 Formulation (one NLP built once, re-solved each sample with new parameters):
 
@@ -18,12 +18,18 @@ Formulation (one NLP built once, re-solved each sample with new parameters):
 - x_0 is fixed by its bounds to the state estimate and the previous voltage; parameters: the
   wind preview V_0..V_{N-1} and the power references;
 - cost: sum over k of
-  w_power ((P_{k+1} - P_ref,k) / P_rated)^2 + w_voltage_move ((U_k - U_{k-1}) / V_lim)^2
+  w_power ((P_{k+1} - P_ref,k) / P_rated)^2 + w_voltage_move ((U_k - U_{k-1}) / U_s)^2
   + w_rate_move ((rate_{k+1} - rate_k) / rate_lim)^2 + w_tower (v_t,k+1 / s_v)^2
   + w_torsion ((omega_r - omega_g / N)_{k+1} / s_omega)^2 (N the gear ratio) + w_fine ((beta_{k+1} - beta_min) / 1 rad)^2
-  + w_slack (S_k + S_k^2); P_ref,k = min(P_rated, P at fine pitch at V_k), so that the power
-  term holds rated power above rated wind and fine pitch below it;
-- hard constraints: |U| <= V_lim, |i| <= I_lim, beta_min <= beta <= beta_max, |rate| <= rate_lim
+  + w_speed ((omega_r,k+1 - omega_rated) / s_omega)^2 + w_slack (S_k + S_k^2); P_ref,k = min(P_rated,
+  P at fine pitch at V_k), so that the power term holds rated power above rated wind and fine pitch
+  below it; U_s the input's scale (the voltage limit V_lim, or the pitch the rate limit covers in
+  1 s). The speed term is the regulated output where a torque law holds the power (a
+  torque-commanded generator on constant power: the power is flat in the speed until the torque
+  saturates, so the pitch must hold the speed); on the grid-tied generator the speed is the slip's
+  and its weight is 0;
+- hard constraints: U_min <= U <= U_max (+-V_lim, or the pitch range for a pitch reference),
+  |i| <= I_lim (a DC servo's current), beta_min <= beta <= beta_max, |rate| <= rate_lim
   on X_1..X_N and every collocation point (X_0 is the estimate);
 - soft constraints: P <= (1 + power_margin) P_rated + S P_rated, omega_r <= omega_max + S s_omega;
 - s_v and s_omega the tower-top velocity's and the rotor speed's scales (:data:`STATE_SCALE`).
@@ -74,24 +80,32 @@ from .model import ControlModel
 STATE_SCALE = {"rotor_speed": 1.91e-3, "collective_edge": 1.282e-2, "collective_edge_rate": 1.282e-2,
                "collective_flap": 1.282e-2, "collective_flap_rate": 1.282e-2, "tower_top_fa_deflection": 1.493e-3,
                "tower_top_fa_velocity": 8.254e-3, "pitch_current": 1 / 6, "pitch_rate": 0.7162, "pitch": 0.3,
-               "shaft_twist": 0.1846, "rotor_flux_d": 2.106e-2, "rotor_flux_q": 2.106e-2, "generator_speed": 1.91e-3}
+               "shaft_twist": 0.1846, "rotor_flux_d": 2.106e-2, "rotor_flux_q": 2.106e-2, "generator_speed": 1.91e-3,
+               "electromagnetic_torque": 0.05}
 
 
 def reference_quantities(model: ControlModel) -> dict[str, float]:
-    """The quantity (SI) each state role's :data:`STATE_SCALE` is a fraction of: the rated rotor
-    and generator speeds (synchronous), the rotor radius (blade modes' tip deflections and rates),
-    the hub height (tower-top deflection), the rated wind (tower-top velocity, felt against the
-    wind), the servo's current and rate limits, 1 rad (pitch), and the rated steady state's shaft
-    twist and rotor-flux magnitude (:attr:`~.model.ControlModel.nominal`)."""
+    """The quantity (SI) each state role's :data:`STATE_SCALE` is a fraction of, for the roles the
+    model has: the rated rotor and generator speeds (synchronous, or the rated speed of a
+    variable-speed generator), the rotor radius (blade modes' tip deflections and rates), the hub
+    height (tower-top deflection), the rated wind (tower-top velocity, felt against the wind), the
+    servo's current and rate limits, 1 rad (pitch), and the rated steady state's shaft twist,
+    rotor-flux magnitude and generator torque (:attr:`~.model.ControlModel.nominal`)."""
     p, t, nominal = model.params, model.turbine, np.asarray(model.nominal, dtype=float)
     radius = t.rotor_radius
-    flux = float(np.hypot(nominal[model.index("rotor_flux_d")], nominal[model.index("rotor_flux_q")]))
-    return {"rotor_speed": p["omega_sync"], "generator_speed": p["omega_sync"] * p["gear_ratio"],
-            "collective_edge": radius, "collective_edge_rate": radius, "collective_flap": radius,
-            "collective_flap_rate": radius, "tower_top_fa_deflection": t.turbine.hub_height,
-            "tower_top_fa_velocity": p["rated_wind"], "pitch_current": p["current_limit"],
-            "pitch_rate": p["pitch_rate_limit"], "pitch": 1.0,
-            "shaft_twist": abs(float(nominal[model.index("shaft_twist")])), "rotor_flux_d": flux, "rotor_flux_q": flux}
+    out = {"rotor_speed": p["rated_rotor_speed"], "generator_speed": p["rated_rotor_speed"] * p["gear_ratio"],
+           "collective_edge": radius, "collective_edge_rate": radius, "collective_flap": radius,
+           "collective_flap_rate": radius, "tower_top_fa_deflection": t.turbine.hub_height,
+           "tower_top_fa_velocity": p["rated_wind"], "pitch_rate": p["pitch_rate_limit"], "pitch": 1.0}
+    if model.has("pitch_current"):
+        out["pitch_current"] = p["current_limit"]
+    for role in ("shaft_twist", "electromagnetic_torque"):
+        if model.has(role):
+            out[role] = abs(float(nominal[model.index(role)]))
+    if model.has("rotor_flux_d"):
+        out["rotor_flux_d"] = out["rotor_flux_q"] = float(np.hypot(nominal[model.index("rotor_flux_d")],
+                                                                   nominal[model.index("rotor_flux_q")]))
+    return out
 
 
 def state_scale(model: ControlModel) -> np.ndarray:
@@ -111,6 +125,8 @@ def state_scale(model: ControlModel) -> np.ndarray:
 
 
 IPOPT_SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+#: the rotor-speed weight of a control model with a torque law (:attr:`NmpcSettings.w_speed`)
+SPEED_WEIGHT = 0.1
 
 
 @dataclass(frozen=True)
@@ -128,6 +144,11 @@ class NmpcSettings:
         Cost weights (see the module docstring for the normalisations). w_power 10 and w_tower
         0.3 come from a sweep against the PI on the dq plant with the EKF's wind step and the power
         limit below (``studies/mpc_tuning.py --power-limit-sweep``, ``docs/mpc.md``).
+        ``w_voltage_move`` weighs the moves of the pitch input, whichever it is.
+    w_speed : float (-), optional
+        Weight of the rotor speed's deviation from rated (over its scale). None: 0 without a torque
+        law in the control model (the grid-tied generator: the speed is the slip's), else
+        :data:`SPEED_WEIGHT`.
     power_margin : float (-)
         Soft upper power limit (1 + margin) x rated (default 0.3). A protection limit, not the
         tracking (that is w_power): at 0.1 the power of the dq plant in turbulence
@@ -179,6 +200,7 @@ class NmpcSettings:
     w_torsion: float = 1e-3
     w_fine: float = 1e-4
     w_slack: float = 1e2
+    w_speed: float | None = None
     power_margin: float = 0.3
     rotor_speed_max: float | None = None
     solver: str = "ipopt"
@@ -289,7 +311,9 @@ class NmpcController:
         self.model = model
         s = settings or NmpcSettings()
         if s.rotor_speed_max is None:
-            s = replace(s, rotor_speed_max=1.02 * model.params["omega_sync"])
+            s = replace(s, rotor_speed_max=1.02 * model.params["rated_rotor_speed"])
+        if s.w_speed is None:
+            s = replace(s, w_speed=0.0 if model.torque_law is None else SPEED_WEIGHT)
         self.settings = s
         self._offset = np.asarray(model.nominal, dtype=float)   # variables are deviations from it over the scale
         self._scale = state_scale(model)
@@ -315,10 +339,13 @@ class NmpcController:
         U = [ca.SX.sym(f"U{k}") for k in range(N)]
         S = [ca.SX.sym(f"S{k}") for k in range(N)]
         wind, pref = ca.SX.sym("wind", N), ca.SX.sym("pref", N)
-        P_r, V_lim, r_lim = p["rated_power"], p["voltage_limit"], p["pitch_rate_limit"]
+        P_r, U_s, r_lim = p["rated_power"], p["input_scale"], p["pitch_rate_limit"]
+        U_lo, U_hi, w_rated = p["input_min"], p["input_max"], p["rated_rotor_speed"]
         i_rate, i_pitch, i_vt, i_wr, i_wg = (m.index(n) for n in ("pitch_rate", "pitch", "tower_top_fa_velocity",
                                                                    "rotor_speed", "generator_speed"))
         ratio = p["gear_ratio"]
+        gain = p.get("rate_reference_gain")
+        n_path = d if gain is not None else 0
         s_wr, s_vt = float(self._scale[i_wr]), float(self._scale[i_vt])
         g, names, lbg, ubg = [], [], [], []   # x_0 = (estimate, previous voltage) by its bounds, set per solve
         J, res = 0, []
@@ -336,15 +363,22 @@ class NmpcController:
             names += [f"soft power k={k + 1}", f"soft rotor speed k={k + 1}"]
             lbg += [0.0] * (nx + 1 + nx * d) + [-np.inf, -np.inf]
             ubg += [0.0] * (nx + 1 + nx * d) + [1.0 + s.power_margin, float(s.rotor_speed_max)]
+            if n_path:   # a second-order actuator's rate reference within its rate limit
+                g += [gain * (U[k] - pt[i_pitch]) / r_lim for pt in Xc[k]]
+                names += [f"rate reference k={k} point {j}" for j in range(1, d + 1)]
+                lbg += [-1.0] * d
+                ubg += [1.0] * d
             du, dr = U[k] - Up[k], end[i_rate] - X[k][i_rate]
             # the cost is a sum of squares plus the slacks' linear term (the Gauss-Newton Hessian's form)
             # a stage of L samples stands for L samples' terms: its end state's terms weigh L, and its
             # rate change, spread over L samples, (dr / L)^2 L; one voltage move per stage
             L = float(s.stage_samples[k])
-            res.append(ca.vertcat(np.sqrt(L * s.w_power) * (power - pref[k]) / P_r, np.sqrt(s.w_voltage_move) * du / V_lim,
+            res.append(ca.vertcat(np.sqrt(L * s.w_power) * (power - pref[k]) / P_r, np.sqrt(s.w_voltage_move) * du / U_s,
                                   np.sqrt(s.w_rate_move / L) * dr / r_lim, np.sqrt(L * s.w_tower) * end[i_vt] / s_vt,
                                   np.sqrt(L * s.w_torsion) * (end[i_wr] - end[i_wg] / ratio) / s_wr,
                                   np.sqrt(L * s.w_fine) * (end[i_pitch] - p["pitch_min"]), np.sqrt(s.w_slack) * S[k]))
+            if s.w_speed:
+                res.append(np.sqrt(L * s.w_speed) * (end[i_wr] - w_rated) / s_wr)
             J += s.w_slack * S[k]
         w = ca.vertcat(*[v for k in range(N) for v in (Xs[k], Up[k], *Xcs[k], U[k], S[k])], Xs[N], Up[N])
         P = ca.vertcat(wind, pref)
@@ -353,7 +387,8 @@ class NmpcController:
         gauss_newton = s.solver == "rti" and s.hessian == "gauss-newton"
         self._gauss_newton = _gauss_newton_hessian(w, P, r, len(g)) if gauss_newton else None
         lo_x, hi_x = -np.inf * np.ones(nx), np.inf * np.ones(nx)
-        lo_x[m.index("pitch_current")], hi_x[m.index("pitch_current")] = -p["current_limit"], p["current_limit"]
+        if m.has("pitch_current"):
+            lo_x[m.index("pitch_current")], hi_x[m.index("pitch_current")] = -p["current_limit"], p["current_limit"]
         lo_x[i_rate], hi_x[i_rate] = -r_lim, r_lim
         lo_x[i_pitch], hi_x[i_pitch] = p["pitch_min"], p["pitch_max"]
         lo_x, hi_x = (lo_x - self._offset) / self._scale, (hi_x - self._offset) / self._scale
@@ -361,12 +396,12 @@ class NmpcController:
         lbx, ubx, wnames = [], [], []
         for k in range(N + 1):
             lo, hi = free if k == 0 else (lo_x, hi_x)
-            lbx += [*lo, -V_lim]
-            ubx += [*hi, V_lim]
+            lbx += [*lo, U_lo]
+            ubx += [*hi, U_hi]
             wnames += [f"{n} k={k}" for n in m.states] + [f"previous voltage k={k}"]
             if k < N:
-                lbx += list(lo_x) * d + [-V_lim, 0.0]
-                ubx += list(hi_x) * d + [V_lim, np.inf]
+                lbx += list(lo_x) * d + [U_lo, 0.0]
+                ubx += list(hi_x) * d + [U_hi, np.inf]
                 wnames += [f"{n} k={k} point {j}" for j in range(1, d + 1) for n in m.states]
                 wnames += [f"voltage k={k}", f"slack k={k}"]
         self._lbx, self._ubx = np.array(lbx), np.array(ubx)
@@ -378,8 +413,8 @@ class NmpcController:
         self._next_node = np.searchsorted(nodes, nodes[:-1] + 1, side="right") - 1
         self._nxs = nx + 1                      # the stage state
         self._stage = nx + 1 + 2 + nx * d       # variables per stage
-        self._gstage = nx + 1 + nx * d + 2      # constraints per stage
-        layout = {"N": N, "nx": [nx + 1] * (N + 1), "nu": [nx * d + 2] * N + [0], "ng": [nx * d + 2] * N + [0]}
+        self._gstage = nx + 1 + nx * d + 2 + n_path     # constraints per stage
+        layout = {"N": N, "nx": [nx + 1] * (N + 1), "nu": [nx * d + 2] * N + [0], "ng": [nx * d + 2 + n_path] * N + [0]}
         self._solver, self._make_cold = self._make_solvers({"x": w, "p": P, "f": J, "g": ca.vertcat(*g)}, layout)
         self._cold: ca.Function | None = None
         self._w_fn = ca.Function("unpack", [w], [ca.horzcat(*X), ca.vertcat(*U)])
@@ -423,7 +458,7 @@ class NmpcController:
         """min(P_rated, steady electrical power at fine pitch) at each preview wind (W)."""
         p = self.model.params
         sf = self.model.surface
-        c = sf(p["omega_sync"] * sf.radius / np.asarray(wind, dtype=float), p["pitch_min"])["cp"]
+        c = sf(p["rated_rotor_speed"] * sf.radius / np.asarray(wind, dtype=float), p["pitch_min"])["cp"]
         aero = 0.5 * sf.rho * np.pi * sf.radius**2 * np.asarray(wind, dtype=float) ** 3 * c
         return np.minimum(p["rated_power"], p["efficiency"] * aero)   # the model's electrical / aerodynamic power
 

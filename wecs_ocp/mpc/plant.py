@@ -8,7 +8,9 @@ interval (exact for a wind series sampled at the sample time). A plant built wit
 takes the sample's start time as one more parameter and the input runs from it with the
 integration. It is created once and called per sample. The control inputs are the pitch
 commands of the model's ``pitch_input``: the motor voltage (the MPC's) or the pitch reference of
-the servos' own position loop (the PI's); the same collective value goes to every blade.
+the servos' own position loop (the PI's) or of the second-order actuators; the same collective
+value goes to every blade. A torque-commanded generator's command (input role
+``generator_torque_ref``) is held over the sample too.
 
 :class:`ModelPlant` is the control model's own DAE as the plant (no model mismatch), for the tests.
 """
@@ -41,7 +43,8 @@ CONTINUATION_STEP = 2.0
 
 @dataclass
 class PlantSample:
-    """Measurements and recorded loads at one sample (SI)."""
+    """Measurements and recorded loads at one sample (SI); NaN for what the plant has not (the motor
+    current and voltage of a second-order actuator, the torque of a generator on the grid)."""
 
     power: float
     generator_speed: float
@@ -55,6 +58,7 @@ class PlantSample:
     lss_torque: float
     blade_root_moment: float
     voltage: float
+    generator_torque: float = float("nan")
 
 
 class SampledPlant:
@@ -90,28 +94,35 @@ class SampledPlant:
         self.model, self.sample_time = model, sample_time
         dae = model.dae
         self._pitch_idx = [dae.index("u", n) for n in model.pitch_inputs()]
-        i_wind, i_grid = dae.role("u", "wind"), dae.role("u", "grid_voltage")
+        i_wind, grid = dae.role("u", "wind"), dae.find("u", role="grid_voltage")
         self._clock = dae.find("u", role="time")   # a wind box's clock, if the plant has one
+        self._torque = dae.find("u", role="generator_torque_ref")   # a torque-commanded generator's command
 
-        def inputs(tau: ca.MX, par: ca.MX) -> ca.MX:   # par: command, wind at the start and at the end, start time
+        def inputs(tau: ca.MX, par: ca.MX) -> ca.MX:
+            # par: command, wind at the start and at the end, start time (, generator torque command)
             u = [ca.MX(0.0)] * dae.n_u
             u[i_wind] = par[1] + (par[2] - par[1]) * tau / sample_time
-            u[i_grid] = ca.MX(1.0)
+            for i in grid:
+                u[i] = ca.MX(1.0)
             for i in self._pitch_idx:
                 u[i] = par[0]
             for i in self._clock:
                 u[i] = par[3] + tau
+            for i in self._torque:
+                u[i] = par[4]
             return ca.vertcat(*u)
-        self._integrator = dae_integrator(dae, sample_time, inputs, 4, rtol=rtol, atol=atol, max_order=max_order,
-                                          name="plant")
+        self._integrator = dae_integrator(dae, sample_time, inputs, 5 if self._torque else 4, rtol=rtol, atol=atol,
+                                          max_order=max_order, name="plant")
         self._z = np.zeros(dae.n_z)
         sig = model.signals
         names = [sig[r] for r in RECORDED]
         blades = range(1, model.n_blades + 1) if not model.collective else [1]
         names += [sig[f"pitch{b}"] for b in blades] + [sig[f"pitch_rate{b}"] for b in blades]
-        names += [sig[f"pitch_current{b}"] for b in blades]
+        self._has_current = "pitch_current1" in sig
+        names += [sig[f"pitch_current{b}"] for b in blades] if self._has_current else []
         names += [sig["blade1_root_flap_moment"]] if "blade1_root_flap_moment" in sig else []
-        names += [dae.output_names[dae.find("y", role="pitch_voltage_applied")[0]]]
+        names += [dae.output_names[i] for i in dae.find("y", role="pitch_voltage_applied")[:1]]
+        names += [sig["electromagnetic_torque"]] if self._torque else []
         self._nb = len(list(blades))
         rows = [dae.index("y", n) for n in names]
         xs, us = ca.MX.sym("x", dae.n_x), ca.MX.sym("u", dae.n_u)
@@ -120,24 +131,37 @@ class SampledPlant:
         self._has_root = "blade1_root_flap_moment" in sig
         self._full = _full_state_map(model, xs, us, y_all, tuple(roles)) if roles else None
 
-    def input_vector(self, command: float, wind: float, time: float = 0.0) -> np.ndarray:
-        """The DAE's inputs: the collective ``command``, the hub ``wind`` (m/s), the grid at 1 pu and,
-        with a wind box, its clock at ``time`` (s)."""
+    @property
+    def torque_commanded(self) -> bool:
+        """Whether the plant's generator takes a torque command (input role ``generator_torque_ref``)."""
+        return bool(self._torque)
+
+    def input_vector(self, command: float, wind: float, time: float = 0.0, torque: float = 0.0) -> np.ndarray:
+        """The DAE's inputs: the collective ``command``, the hub ``wind`` (m/s), the grid at 1 pu where
+        there is one, with a wind box its clock at ``time`` (s), and a torque-commanded generator's
+        ``torque`` (N m)."""
         dae = self.model.dae
         u = np.zeros(dae.n_u)
         u[dae.role("u", "wind")] = wind
-        u[dae.role("u", "grid_voltage")] = 1.0
+        u[dae.find("u", role="grid_voltage")] = 1.0
         u[self._pitch_idx] = command
         u[self._clock] = time
+        u[self._torque] = torque
         return u
 
     def initial_state(self, wind: float, pitch: float) -> tuple[np.ndarray, float]:
         """Steady state at ``wind`` (m/s) and collective ``pitch`` (rad) and the command that holds it.
 
         The servos' holding current is found on the model with the position loop (``pitch_input="angle"``);
-        for a voltage-driven plant its states are mapped by name and the holding voltage is R i.
+        for a voltage-driven plant its states are mapped by name and the holding voltage is R i. A
+        torque-commanded plant starts from its controlled trim at ``wind``
+        (:func:`~wecs_ocp.linear.trim.controlled_trim`, the control law's own pitch; ``pitch`` is
+        not used) with its pitch as the command; the trim's torque is its generator's state.
         """
         m = self.model
+        if self._torque:
+            op = operating_point(m, wind)
+            return op.x, float(op.pitch)
         angle = m if m.pitch_input == "angle" else with_options(m, pitch_input="angle")
         op = _stable_steady_state(angle, wind, pitch)
         if m.pitch_input == "angle":
@@ -147,9 +171,11 @@ class SampledPlant:
         current = float(np.mean([op.x[i] for i in angle.dae.find("x", role="pitch_current")]))
         return x, m.turbine.pitch.armature_resistance * current
 
-    def step(self, x: np.ndarray, command: float, wind0: float, wind1: float, time: float = 0.0) -> np.ndarray:
+    def step(self, x: np.ndarray, command: float, wind0: float, wind1: float, time: float = 0.0,
+             torque: float = 0.0) -> np.ndarray:
         """State after one sample from ``time`` (s; the wind box's clock, if the plant has one) with
-        ``command`` held and the hub wind going linearly from wind0 to wind1 (m/s).
+        ``command`` (and a torque-commanded generator's ``torque``, N m) held and the hub wind going
+        linearly from wind0 to wind1 (m/s).
 
         Raises
         ------
@@ -157,9 +183,9 @@ class SampledPlant:
             The integrator failed.
         """
         check_finite("plant step: state", x, self.model.dae.state_names)
-        check_finite("plant step: command, wind and time", [command, wind0, wind1, time],
-                     ["command", "wind0", "wind1", "time"])
-        par = [command, wind0, wind1, time]
+        check_finite("plant step: command, wind, time and torque", [command, wind0, wind1, time, torque],
+                     ["command", "wind0", "wind1", "time", "torque"])
+        par = [command, wind0, wind1, time] + ([torque] if self._torque else [])
         try:
             res = self._integrator(x0=x, p=par, z0=self._z) if self.model.dae.n_z else self._integrator(x0=x, p=par)
         except (RuntimeError, KeyboardInterrupt) as exc:
@@ -188,16 +214,21 @@ class SampledPlant:
                                  "the paper plant's generator is in the abc frame: use the EKF (estimator 'ekf')")
         return np.array(self._full(x, self.input_vector(command, wind, time))).ravel()
 
-    def sample(self, x: np.ndarray, command: float, wind: float, time: float = 0.0) -> PlantSample:
-        """Measurements and loads at state ``x`` (the command, hub wind and time (s) at that instant)."""
-        y = np.array(self._y(x, self.input_vector(command, wind, time))).ravel()
+    def sample(self, x: np.ndarray, command: float, wind: float, time: float = 0.0, torque: float = 0.0) -> PlantSample:
+        """Measurements and loads at state ``x`` (the command, hub wind, time (s) and torque command
+        (N m) at that instant)."""
+        y = list(np.array(self._y(x, self.input_vector(command, wind, time, torque))).ravel())
         nb, k = self._nb, len(RECORDED)
-        pitch, rate, cur = y[k:k + nb], y[k + nb:k + 2 * nb], y[k + 2 * nb:k + 3 * nb]
-        root = float(y[k + 3 * nb]) if self._has_root else float("nan")
+        pitch, rate = y[k:k + nb], y[k + nb:k + 2 * nb]
+        rest = y[k + 2 * nb:]
+        cur = [rest.pop(0) for _ in range(nb)] if self._has_current else [float("nan")]
+        root = float(rest.pop(0)) if self._has_root else float("nan")
+        voltage = float(rest.pop(0)) if self.model.dae.find("y", role="pitch_voltage_applied") else float("nan")
+        gen_torque = float(rest.pop(0)) if self._torque else float("nan")
         return PlantSample(power=float(y[0]), generator_speed=float(y[1]), rotor_speed=float(y[2]), pitch=float(np.mean(pitch)),
                            pitch_rate=float(np.mean(rate)), current=float(np.mean(cur)), current_max=float(np.max(np.abs(cur))),
                            tower_top_acc=float(y[3]), tower_base_moment=float(y[4]), lss_torque=float(y[5]),
-                           blade_root_moment=root, voltage=float(y[-1]))
+                           blade_root_moment=root, voltage=voltage, generator_torque=gen_torque)
 
 
 def _full_state_map(model: TurbineModel, xs: ca.MX, us: ca.MX, y_all: ca.MX,
@@ -317,7 +348,7 @@ class ModelPlant(SampledPlant):
         if pitch_input not in ("voltage", "angle"):
             raise ParameterError(f"ModelPlant: pitch_input must be 'voltage' or 'angle', got '{pitch_input}'")
         self.control, self.pitch_input = model, pitch_input
-        plant = model.model if pitch_input == "voltage" else with_options(model.model, pitch_input="angle")
+        plant = model.model if pitch_input == model.model.pitch_input else with_options(model.model, pitch_input="angle")
         super().__init__(plant, sample_time, rtol=rtol, atol=atol, max_order=max_order)
         self._view = [plant.dae.index("x", n) for n in model.states]
 
