@@ -60,7 +60,7 @@ def test_modes_of_the_blade(run):
 
 
 @pytest.mark.parametrize("argv", [("generator-curve",), ("pitch-step",), ("modes", "--component", "drivetrain"),
-                                  ("mpc",), ("paper",)])
+                                  ("paper",)])
 def test_paper_only_commands_say_so(run, argv):
     code, _, err = run(*argv, "--turbine", "nrel5mw")
     assert code != 0 and "is for the paper's turbine" in err

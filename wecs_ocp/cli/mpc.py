@@ -1,4 +1,4 @@
-"""``wecs-ocp mpc``: the NMPC and the PI baseline in closed loop against the full turbine."""
+"""``wecs-ocp mpc``: the NMPC and the turbine's baseline in closed loop against the full turbine."""
 from __future__ import annotations
 
 import argparse
@@ -12,7 +12,6 @@ from ..files import output_dir
 from ..model.aero.dynamic_inflow import DYNAMIC_INFLOW
 from ..model.aero.dynamic_stall import DYNAMIC_STALL
 from .common import add_json, add_quiet, add_turbine, emit_json, progress, turbine_from
-from .info import paper_turbine_only
 
 if TYPE_CHECKING:
     from ..mpc.closed_loop import PlantOptions
@@ -23,10 +22,14 @@ if TYPE_CHECKING:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("mpc", help="closed loop: nonlinear MPC of the pitch servo and/or the PI baseline",
-                       description="Run the NMPC (IPOPT) and/or the gain-scheduled PI pitch controller against the full "
-                                   "turbine (dq preset by default) in IEC normal turbulence or an extreme operating gust, "
-                                   "with sample and hold, and print power, pitch, current, DEL and solver metrics.")
+    p = sub.add_parser("mpc", help="closed loop: nonlinear MPC of the pitch and/or the baseline controller",
+                       description="Run the NMPC (IPOPT) of the collective pitch and/or the turbine's baseline controller "
+                                   "against the full turbine (dq preset by default) in IEC normal turbulence or an extreme "
+                                   "operating gust, with sample and hold, and print power, pitch, current, DEL and solver "
+                                   "metrics. The paper's turbine: the NMPC commands the pitch motors' voltage, the baseline "
+                                   "is the gain-scheduled PI on power ('pi'). A variable-speed turbine (nrel5mw): the NMPC "
+                                   "commands the collective pitch reference with the generator torque on the region-3 law "
+                                   "of the turbine file's [controller], the baseline is its ROSCO-like law ('rosco').")
     p.add_argument("--mean-wind", type=float, default=None,
                    help="mean hub-height wind, m/s (default: the turbine's reference wind above rated, 1.3 x its rated "
                         "wind rounded up to whole m/s)")
@@ -35,7 +38,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=1, help="turbulence seed (default 1)")
     p.add_argument("--wind", choices=("turbulence", "eog"), default="turbulence",
                    help="IEC normal turbulence (default) or the extreme operating gust at t-end/4")
-    p.add_argument("--controller", choices=("mpc", "pi", "both"), default="both", help="which controller(s) to run")
+    p.add_argument("--controller", choices=("mpc", "pi", "baseline", "both"), default="both",
+                   help="which controller(s) to run: mpc, pi (the paper turbine's PI), baseline (the turbine's own: pi, or "
+                        "the ROSCO-like law 'rosco' of a variable-speed turbine) or both (mpc and baseline; default); "
+                        "the JSON keys name the law that ran")
+    p.add_argument("--sections", type=int, default=None,
+                   help="blade sections of the full plant (default the turbine file's; fewer run faster)")
     p.add_argument("--plant", choices=("dq", "paper", "model"), default="dq",
                    help="plant: full turbine with dq (default) or abc generator, or the control model itself")
     p.add_argument("--dynamic-inflow", choices=DYNAMIC_INFLOW, default="none",
@@ -99,6 +107,8 @@ def _check(args: argparse.Namespace) -> None:
         raise ParameterError(f"--sample-time {args.sample_time:g} s is longer than --t-end {args.t_end:g} s")
     if args.horizon < 2:
         raise ParameterError(f"--horizon must be at least 2 samples, got {args.horizon}")
+    if args.sections is not None and args.sections < 1:
+        raise ParameterError(f"--sections must be at least 1, got {args.sections}")
     _check_plant(args)
 
 
@@ -142,25 +152,25 @@ def nmpc_settings(args: argparse.Namespace, grid: str) -> NmpcSettings:
 def run_mpc(args: argparse.Namespace) -> int:
     from ..linear.surface import reference_wind
     from ..mpc.baseline import PiSettings
-    from ..mpc.closed_loop import ClosedLoopSettings, hub_wind, metrics, run_closed_loop
+    from ..mpc.closed_loop import ClosedLoopSettings, hub_wind, metrics, resolve_controller, run_closed_loop
     from ..mpc.model import control_model
     from ..mpc.nmpc import NmpcController
 
     _check(args)
     plot_dir = output_dir(args.plot, "--plot") if args.plot else None
-    turbine = paper_turbine_only(turbine_from(args), "mpc")
+    turbine = turbine_from(args)
     if args.mean_wind is None:
         args.mean_wind = reference_wind(turbine)
     grid = args.grid or ("graded" if args.solver == "rti" else "uniform")
     settings = ClosedLoopSettings(plant=args.plant, estimator=args.estimator, preview=args.preview,
                                   plant_options=plant_options(args), nmpc=nmpc_settings(args, grid),
-                                  pi=PiSettings(sample_time=args.sample_time))
+                                  pi=PiSettings(sample_time=args.sample_time), plant_sections=args.sections)
     wind = _wind(args, turbine)
     hub = hub_wind(turbine, wind, args.t_end, settings)
     model = control_model(turbine)
-    which = ["mpc", "pi"] if args.controller == "both" else [args.controller]
+    which = [resolve_controller(model, n) for n in (["mpc", "baseline"] if args.controller == "both" else [args.controller])]
     out: dict[str, Any] = {"sample_time_s": args.sample_time, "horizon_s": args.sample_time * args.horizon,
-                           "plant_preset": args.plant,
+                           "plant_preset": args.plant, "plant_sections": args.sections,
                            "plant_options": settings.plant_options.describe(turbine, args.full_field),
                            "estimator": args.estimator, "preview": args.preview, "wind": hub.description,
                            "mean_wind_m_s": args.mean_wind, "t_end_s": args.t_end,
@@ -210,7 +220,7 @@ def _save_partial(args: argparse.Namespace, exc: Interrupted, out: dict[str, Any
     their figures into --plot; ``exc.saved`` says where."""
     if not results:
         return
-    done = [n for n in ("mpc", "pi") if n in results]
+    done = [n for n in ("mpc", "pi", "rosco") if n in results]
     out["interrupted_at_s"] = exc.time
     where = ["the metrics up to then are on stdout"]
     if plot_dir is not None:

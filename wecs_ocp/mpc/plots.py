@@ -1,4 +1,4 @@
-"""Figures of closed-loop runs: time series (wind, power, pitch, current, tower-base moment) and DEL bars."""
+"""Figures of closed-loop runs: time series (wind, power, pitch, current or rotor speed, tower-base moment) and DEL bars."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -16,6 +16,8 @@ def plot_time_series(results: dict[str, ClosedLoopResult], folder: Path, stem: s
     folder = Path(folder)
     fig = Figure(figsize=(9, 11))
     ax = fig.subplots(5, 1, sharex=True)
+    # a second-order actuator has no motor current: the rotor speed instead
+    motor = any(np.any(np.isfinite(r.data["current_max"])) for r in results.values())
     for name, r in results.items():
         d = r.data
         if name == next(iter(results)):
@@ -24,9 +26,10 @@ def plot_time_series(results: dict[str, ClosedLoopResult], folder: Path, stem: s
             ax[0].plot(d["time"], d["wind_estimate"], lw=0.8, label="EKF estimate")
         ax[1].plot(d["time"], d["power"] / 1e3, lw=0.8, label=name)
         ax[2].plot(d["time"], np.degrees(d["pitch"]), lw=0.8, label=name)
-        ax[3].plot(d["time"], d["current_max"], lw=0.8, label=name)
+        ax[3].plot(d["time"], d["current_max"] if motor else d["rotor_speed"] * 30 / np.pi, lw=0.8, label=name)
         ax[4].plot(d["time"], d["tower_base_moment"] / 1e6, lw=0.8, label=name)
-    labels = ["wind (m/s)", "electrical power (kW)", "pitch (deg)", "max motor current (A)", "tower-base moment (MN m)"]
+    labels = ["wind (m/s)", "electrical power (kW)", "pitch (deg)", "max motor current (A)" if motor else "rotor speed (rpm)",
+              "tower-base moment (MN m)"]
     for a, lab in zip(ax, labels, strict=True):
         a.set_ylabel(lab)
         a.grid(alpha=0.3)
