@@ -1,4 +1,4 @@
-"""The NMPC against the gain-scheduled PI in closed loop with the full dq turbine.
+"""The NMPC against the baseline controller in closed loop with the full dq turbine.
 
 Runs mean winds of 2 m/s below, at and 4 m/s above the turbine's reference wind
 (:func:`wecs_ocp.linear.surface.reference_wind`; 14, 16 and 20 m/s for the paper's turbine) in IEC
@@ -22,7 +22,15 @@ and the plant's hub input taking its rotor-effective wind. The MPC keeps its con
 
     python studies/mpc_closed_loop.py [--fast] [--t-end S] [--seeds N] [--winds V ...] [--out DIR]
         [--controllers C ...] [--workers N] [--dynamic-inflow oye] [--dynamic-stall oye]
-        [--gravity | --no-gravity] [--full-field]
+        [--gravity | --no-gravity] [--full-field] [--turbine T] [--sections N]
+
+The turbine is a parameter (``--turbine``, default the paper's). On a variable-speed turbine the
+baseline is its ROSCO-like law (``--controllers mpc baseline``; ``pi`` is the fixed-speed turbine's)
+and the tables compare the MPCs with ``baseline``; the NREL 5 MW comparison of the project's issue
+(14 and 18 m/s, seeds 1-3, 120 s; hours of CPU at the file's 16 blade sections, ``--sections``
+fewer):
+
+    python studies/mpc_closed_loop.py --turbine nrel5mw --winds 14 18 --controllers mpc baseline
 
 The runs go through the project's batch runner (:mod:`wecs_ocp.batch`, kind ``closed_loop``):
 the study writes its sweep file ``OUT/mpc_closed_loop.sweep.toml`` and runs it; each finished run
@@ -83,18 +91,19 @@ def write_tables(rows: list[dict], out: Path) -> None:
         w.writerows(rows)
     winds = sorted({r["mean_wind_m_s"] for r in rows})
     controllers = list(dict.fromkeys(r["controller"] for r in rows))
-    mpcs = [c for c in controllers if c != "pi"]
+    ref = "pi" if "pi" in controllers else ("baseline" if "baseline" in controllers else None)
+    mpcs = [c for c in controllers if c != ref]
 
     def runs_of(mean: float, c: str, k: str) -> list[float]:
         return [r[k] for r in rows if r["mean_wind_m_s"] == mean and r["controller"] == c]
     with open(out / "mpc_closed_loop_summary.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["mean_wind_m_s", "metric", "seeds", *[c.replace("-", "_") for c in controllers],
-                    *[f"{c.replace('-', '_')}_vs_pi_percent" for c in mpcs]])
+                    *[f"{c.replace('-', '_')}_vs_{ref}_percent" for c in mpcs]])
         for mean in winds:
             for k in KEYS:
                 vals = {c: _mean(runs_of(mean, c, k)) for c in controllers}
-                change = {c: 100 * (vals[c] / vals["pi"] - 1) if vals.get("pi") else float("nan") for c in mpcs}
+                change = {c: 100 * (vals[c] / vals[ref] - 1) if ref and vals.get(ref) else float("nan") for c in mpcs}
                 w.writerow([mean, k, len(runs_of(mean, controllers[0], k)), *[f"{vals[c]:.6g}" for c in controllers],
                             *[f"{change[c]:.1f}" for c in mpcs]])
     from matplotlib.figure import Figure
@@ -126,8 +135,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="mean winds, m/s (default: the turbine's reference wind -2, +0, +4 m/s; 14 16 20 for the paper's)")
     ap.add_argument("--turbine", default=None, help="a shipped turbine or a turbine file (default: the paper's)")
     ap.add_argument("--out", type=Path, default=OUT)
-    ap.add_argument("--controllers", nargs="+", choices=tuple(CONTROLLERS), default=list(CONTROLLERS),
-                    help="which of the four to run (default all)")
+    ap.add_argument("--controllers", nargs="+", choices=tuple(CONTROLLERS), default=[c for c in CONTROLLERS if c != "baseline"],
+                    help="which to run (default mpc, mpc-rti, mpc-preview and pi, the paper turbine's four; baseline: the "
+                         "turbine's own, the ROSCO-like law of a variable-speed turbine)")
     ap.add_argument("--workers", type=int, default=0,
                     help="dask worker processes (default 0: the runs one after another in this process, without dask)")
     ap.add_argument("--dynamic-inflow", choices=("none", "oye"), default="none",
@@ -136,6 +146,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="the plant's lift: none (static polar, default) or oye (Øye's separation point)")
     ap.add_argument("--gravity", action=argparse.BooleanOptionalAction, default=None,
                     help="gravity on the plant's blade sections (default: the turbine file's environment.gravity)")
+    ap.add_argument("--sections", type=int, default=None,
+                    help="blade sections of the full plant (default: the turbine file's)")
     ap.add_argument("--full-field", action="store_true",
                     help="a PyConTurb box per wind and seed, sampled by the plant's sections (default: the "
                          "rotor-effective wind of a hub-point series)")
@@ -154,6 +166,8 @@ def main(argv: list[str] | None = None) -> int:
                 "dynamic_inflow": args.dynamic_inflow, "dynamic_stall": args.dynamic_stall,
                 "gravity": {None: "file", True: "on", False: "off"}[args.gravity], "full_field": args.full_field,
                 "horizon_steps": 20 if args.fast else 40, "collocation_degree": 2}
+    if args.sections is not None:
+        settings["sections"] = args.sections
     args.out.mkdir(parents=True, exist_ok=True)
     sweep_file = write_sweep(args.out, turbine_file, settings, winds, seeds, args.controllers)
     sweep = load_sweep(sweep_file)
@@ -247,10 +261,10 @@ def _as_result(run: dict, p: dict) -> ClosedLoopResult:
     data = {k: np.asarray(v, dtype=float) for k, v in run["series"].items()}
     settings = ClosedLoopSettings(plant="model" if run["plant"] == "model" else "dq",
                                   preview=CONTROLLERS[run["controller"]][1])
-    return ClosedLoopResult(controller=CONTROLLERS[run["controller"]][0], data=data, settings=settings,
+    return ClosedLoopResult(controller=run.get("law", CONTROLLERS[run["controller"]][0]), data=data, settings=settings,
                             solve_times=np.array([]), iterations=np.array([]), fallbacks=[],
                             limits={k: p[k] for k in ("voltage_limit", "current_limit", "pitch_min", "pitch_max",
-                                                      "pitch_rate_limit")},
+                                                      "pitch_rate_limit") if k in p},
                             rated_power=p["rated_power"])
 
 

@@ -6,9 +6,11 @@ a hub-point series, or with ``full_field`` a PyConTurb box (11 x 11 points over 
 coherence, shear 0.2) that the plant's sections sample as they turn. The controllers
 (:data:`CONTROLLERS`) are the MPC solved by IPOPT with the EKF and persistence of its wind
 estimate (``mpc``), the real-time iteration with the same estimate (``mpc-rti``), the MPC with a
-perfect preview of the rotor-effective wind (``mpc-preview``) and the gain-scheduled PI (``pi``),
-as :func:`wecs_ocp.mpc.closed_loop.run_closed_loop` runs them. Each worker builds the control
-model and each NMPC once per turbine and settings.
+perfect preview of the rotor-effective wind (``mpc-preview``), the gain-scheduled PI (``pi``, the
+fixed-speed turbine's) and the turbine's baseline (``baseline``: the PI, or the ROSCO-like law of a
+variable-speed turbine), as :func:`wecs_ocp.mpc.closed_loop.run_closed_loop` runs them; the
+run's ``law`` names the one that ran. ``sections`` sets the full plant's blade sections. Each
+worker builds the control model and each NMPC once per turbine and settings.
 """
 from __future__ import annotations
 
@@ -21,7 +23,8 @@ from .kinds import KindSpec, Setting, register_kind
 
 #: the study's controllers: (controller of run_closed_loop, the MPC's wind preview, its NLP solver)
 CONTROLLERS = {"mpc": ("mpc", "persistence", "ipopt"), "mpc-rti": ("mpc", "persistence", "rti"),
-               "mpc-preview": ("mpc", "perfect", "ipopt"), "pi": ("pi", "persistence", "ipopt")}
+               "mpc-preview": ("mpc", "perfect", "ipopt"), "pi": ("pi", "persistence", "ipopt"),
+               "baseline": ("baseline", "persistence", "ipopt")}
 #: the plant's gravity setting: the turbine file's, on or off
 GRAVITY = {"file": None, "on": True, "off": False}
 _BUILT: Cache[Any] = Cache(8)
@@ -61,9 +64,9 @@ def closed_loop_case(turbine: Turbine, settings: Mapping[str, Any], seed: int) -
     wind = closed_loop_wind(turbine, settings["mean_wind"], seed, settings["t_end"] + 1.0, nmpc_settings.sample_time,
                             settings["ti"], settings["full_field"])
     run = ClosedLoopSettings(plant=settings["plant"], estimator="ekf", preview=preview, nmpc=nmpc.settings,
-                             plant_options=options)
+                             plant_options=options, plant_sections=settings.get("sections"))
     r = run_closed_loop(turbine, wind, settings["t_end"], controller, run, model=model, nmpc=nmpc)
-    out: dict[str, Any] = {"controller": settings["controller"], "preview": preview,
+    out: dict[str, Any] = {"controller": settings["controller"], "law": r.controller, "preview": preview,
                            "solver": solver if controller == "mpc" else "", "plant": settings["plant"],
                            **options.describe(turbine, settings["full_field"]), **metrics(r)}
     if settings["series"]:
@@ -74,7 +77,8 @@ def closed_loop_case(turbine: Turbine, settings: Mapping[str, Any], seed: int) -
 register_kind(KindSpec("closed_loop", closed_loop_case, {
     "mean_wind": Setting("float", required=True, minimum=0.1, maximum=70.0, help="mean wind speed, m/s"),
     "controller": Setting("str", required=True, choices=tuple(CONTROLLERS),
-                          help="mpc (IPOPT, EKF, persistence), mpc-rti, mpc-preview (perfect preview) or pi"),
+                          help="mpc (IPOPT, EKF, persistence), mpc-rti, mpc-preview (perfect preview), pi or baseline "
+                               "(the turbine's: pi, or the ROSCO-like law of a variable-speed turbine)"),
     "t_end": Setting("float", 120.0, minimum=0.05, maximum=3600.0, help="duration, s"),
     "ti": Setting("float", 0.14, minimum=0.0, maximum=0.99, help="turbulence intensity (-)"),
     "plant": Setting("str", "dq", choices=("dq", "paper", "model"),
@@ -87,4 +91,6 @@ register_kind(KindSpec("closed_loop", closed_loop_case, {
     "collocation_degree": Setting("int", None, minimum=1, maximum=9,
                                   help="NMPC Radau collocation degree (unset: NmpcSettings' default)"),
     "series": Setting("bool", False, help="return the time series too (for figures)"),
+    "sections": Setting("int", None, minimum=1, maximum=64,
+                        help="blade sections of the full plant (unset: the turbine file's)"),
 }, "the NMPC study's closed loop: one controller against the plant in turbulence"))

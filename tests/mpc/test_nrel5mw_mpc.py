@@ -1,0 +1,148 @@
+"""The MPC on the NREL 5 MW (a variable-speed turbine): the control model's view of the reduced preset
+with the collective pitch reference as its input and the region-3 torque law of the turbine file's
+[controller] closed inside; the NMPC's open-loop solve and its answer to a wind step; the closed
+loop of the MPC and of the ROSCO-like baseline against the full dq plant.
+
+References independent of the view: the full flexible model's controlled trim (16 beam sections, the
+section BEM; ``wecs-ocp trim --turbine nrel5mw --wind W --json``), the controller table's constants
+(VS_RtPwr / (VS_GenEff PC_RefSpd)), the second-order law theta'' = w^2 (u - theta) - 2 zeta w theta'
+with the file's PA_CornerFreq and PA_Damping, and the actuator's rate limit PC_MaxRat.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wecs_ocp.linear.trim import controlled_trim
+from wecs_ocp.mpc.closed_loop import ClosedLoopSettings, metrics, run_closed_loop
+from wecs_ocp.mpc.model import control_model
+from wecs_ocp.mpc.nmpc import NmpcController, NmpcSettings
+from wecs_ocp.parameters import load_turbine
+from wecs_ocp.wind import rotor_effective, step, turbulence
+
+
+@pytest.fixture(scope="module")
+def nrel():
+    return load_turbine("nrel5mw")
+
+
+@pytest.fixture(scope="module")
+def vmodel(nrel):
+    return control_model(nrel)
+
+
+def test_the_view_takes_the_pitch_reference_and_closes_the_torque_law(vmodel, nrel):
+    """Found by role: the pitch reference of the second-order actuator is the input; no motor current,
+    so no current state, bound or measurement; the torque law is the controller table's constant power."""
+    assert vmodel.pitch_input == "pitch_ref" and vmodel.model.pitch_input == "angle"
+    assert not vmodel.has("pitch_current") and "current" not in vmodel.measurements
+    assert vmodel.measurements == ("generator_speed", "pitch", "tower_top_acc", "power")
+    p, c = vmodel.params, nrel.controller
+    assert (p["input_min"], p["input_max"]) == (nrel.pitch.pitch_min, nrel.pitch.pitch_max)
+    assert "voltage_limit" not in p and p["pitch_rate_limit"] == c.PC_MaxRat
+    law = vmodel.torque_law
+    assert law.constant_power and law(c.PC_RefSpd) == pytest.approx(c.VS_RtPwr / (c.VS_GenEff * c.PC_RefSpd), rel=1e-12)
+    assert law(0.5 * c.PC_RefSpd) == c.VS_MaxTq   # the constant power's torque saturates at VS_MaxTq
+
+
+@pytest.mark.parametrize("wind", [14.0, 16.0, 18.0])
+def test_steady_states_are_the_full_models_controlled_trim(vmodel, nrel5mw_dq, wind):
+    """The view's equilibrium (the law closed) against the full flexible model's controlled trim:
+    rated speed and power, pitch within 0.1 deg, tower-base moment (thrust) within 1.5 %."""
+    x, u = vmodel.steady_state(wind, power=vmodel.params["rated_power"])
+    y = dict(zip(vmodel.outputs, np.array(vmodel.output(x, u, wind)).ravel(), strict=True))
+    assert np.max(np.abs(np.array(vmodel.ode(x, u, wind)).ravel())) < 1e-6
+    full = controlled_trim(nrel5mw_dq, wind)
+    sig = nrel5mw_dq.signals
+    assert y["generator_speed"] == pytest.approx(full.value(sig["generator_speed"]), rel=1e-6)
+    assert y["power"] == pytest.approx(full.value(sig["electrical_power"]), rel=1e-3)
+    assert abs(np.degrees(u - full.pitch)) < 0.1
+    # the tower-base moment is the thrust times the tower height in both models
+    assert y["tower_base_moment"] == pytest.approx(full.value(sig["tower_base_moment"]), rel=0.015)
+
+
+def test_the_actuator_is_the_second_order_law_inside_its_limits(vmodel, nrel):
+    """Inside the pitch range and the rate limit the view's actuator equals the preset's component
+    (theta'' = w^2 (u - theta) - 2 zeta w theta', the file's w and zeta); the view leaves the limits
+    out (the NMPC keeps within them by its constraints)."""
+    pa = nrel.pitch
+    x, u = vmodel.steady_state(16.0, power=vmodel.params["rated_power"])
+    i_rate, i_pitch = vmodel.index("pitch_rate"), vmodel.index("pitch")
+    dae, m = vmodel.model.dae, vmodel.model
+    full = vmodel.model.dae.function
+    gain = pa.natural_frequency / (2 * pa.damping_ratio)
+    assert vmodel.params["rate_reference_gain"] == pytest.approx(gain, rel=1e-12)
+    for du, rate in ((0.01, 0.0), (-0.02, 0.05), (0.06, -0.1), (0.2, 0.1)):   # the last: the rate reference beyond the limit
+        xs = x.copy()
+        xs[i_rate] = rate
+        view = float(np.array(vmodel.ode(xs, u + du, 16.0)).ravel()[i_rate])
+        law = pa.natural_frequency**2 * (u + du - xs[i_pitch]) - 2 * pa.damping_ratio * pa.natural_frequency * rate
+        assert view == pytest.approx(law, rel=1e-9, abs=1e-12)
+        inputs = np.zeros(dae.n_u)
+        inputs[dae.role("u", "wind")] = 16.0
+        inputs[dae.index("u", m.pitch_inputs()[0])] = u + du
+        inputs[dae.role("u", "generator_torque_ref")] = vmodel.torque_law(xs[vmodel.index("generator_speed")])
+        comp = float(np.array(full(0.0, vmodel.full_state(xs), [], inputs, [])[0]).ravel()[dae.role("x", "pitch_rate")])
+        if abs(gain * (u + du - xs[i_pitch])) <= pa.pitch_rate_limit:
+            assert comp == pytest.approx(view, rel=1e-9, abs=1e-12)
+        else:
+            assert comp < view   # the component clips the rate reference at PC_MaxRat
+
+
+@pytest.fixture(scope="module")
+def nmpc(vmodel):
+    return NmpcController(vmodel, NmpcSettings())
+
+
+def test_open_loop_solve_from_the_14_ms_trim_holds_rated_power(vmodel, nmpc):
+    """From the trim at 14 m/s with the wind held: converged, the plan's power within 0.1 % and its
+    rotor speed within 0.1 % of rated, the pitch over the plan's first half within 0.1 deg of the
+    trim's; the warm-started second solve takes no more iterations."""
+    x, u = vmodel.steady_state(14.0, power=vmodel.params["rated_power"])
+    nmpc.reset()
+    nmpc._u_prev = u
+    first = nmpc.step(x, 14.0)
+    second = nmpc.step(x, 14.0)
+    assert first.success and second.success and second.iterations <= first.iterations
+    X = second.plan_x
+    power = np.array([float(np.array(vmodel.output(X[k], second.plan_u[k - 1], 14.0)).ravel()[0]) for k in range(1, len(X))])
+    assert np.max(np.abs(power / vmodel.params["rated_power"] - 1)) < 1e-3
+    assert np.max(np.abs(X[:, vmodel.index("rotor_speed")] / vmodel.params["rated_rotor_speed"] - 1)) < 1e-3
+    # the plan's first half (its end turns towards the horizon's end, which carries no terminal cost)
+    assert np.max(np.abs(np.degrees(second.plan_u[:len(second.plan_u) // 2] - u))) < 0.1
+
+
+@pytest.mark.slow
+def test_a_wind_step_is_rejected_within_the_pitch_rate_limit(nrel, vmodel, nmpc):
+    """A 14 -> 15 m/s step (the preview seeing it: lidar-like) against the control model's own DAE (the
+    actuator's clips included, the torque law at the sampled speed): the pitch goes to the 15 m/s trim's
+    within 0.2 deg in 10 s, the rotor speed stays within 2 % of rated (the soft limit), the pitch rate
+    within PC_MaxRat, and no solve falls back."""
+    wind = step(14.0, 15.0, 1.0, 12.0)
+    s = ClosedLoopSettings(plant="model", estimator="full-state", preview="perfect", nmpc=nmpc.settings)
+    r = run_closed_loop(nrel, wind, 10.0, "mpc", s, model=vmodel, nmpc=nmpc)
+    d = r.data
+    _, pitch15 = vmodel.steady_state(15.0, power=vmodel.params["rated_power"])
+    assert abs(np.degrees(d["pitch"][-1] - pitch15)) < 0.2
+    assert np.max(np.abs(d["rotor_speed"] / vmodel.params["rated_rotor_speed"] - 1)) < 0.02
+    assert np.max(np.abs(d["pitch_rate"])) <= nrel.pitch.pitch_rate_limit * (1 + 1e-3)
+    assert metrics(r)["fallbacks"] == 0 and metrics(r)["constraint_violation_max"] < 1e-3
+
+
+@pytest.mark.slow
+def test_closed_loop_against_the_4_section_dq_plant(nrel, vmodel, nmpc):
+    """2 s of turbulence at 14 m/s against the full dq plant at 4 blade sections, the MPC (EKF,
+    persistence) and the ROSCO-like baseline from the same controlled trim: both hold the rated power
+    within 1 % and the speed within 2 %, no servo limit violated, no MPC fallback."""
+    wind = rotor_effective(turbulence(14.0, 3.0, seed=1, hub_height=nrel.turbine.hub_height, ti=0.14, dt=0.05),
+                           nrel.rotor_radius)
+    s = ClosedLoopSettings(plant_sections=4, nmpc=nmpc.settings)
+    for name, law in (("mpc", "mpc"), ("baseline", "rosco")):
+        r = run_closed_loop(nrel, wind, 2.0, name, s, model=vmodel, nmpc=nmpc if name == "mpc" else None)
+        m = metrics(r)
+        assert r.controller == law
+        assert m["power_rms_error_w"] < 0.01 * vmodel.params["rated_power"]
+        assert np.max(np.abs(r.data["rotor_speed"] / vmodel.params["rated_rotor_speed"] - 1)) < 0.02
+        assert m["constraint_violation_max"] == 0.0 and np.isnan(m["motor_current_max_a"])
+        assert np.all(np.isfinite(r.data["generator_torque"]))
+    assert m.get("fallbacks", 0) == 0
