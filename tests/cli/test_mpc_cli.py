@@ -50,3 +50,25 @@ def test_mpc_collocation_degree_is_the_api_default_unless_given(extra, degree):
     args = build_parser().parse_args(["mpc", *extra])
     assert nmpc_settings(args, "uniform").collocation_degree == degree
     assert nmpc_settings(args, "graded").collocation_degree == degree
+
+
+@pytest.mark.slow
+def test_mpc_runs_on_the_nrel5mw_against_its_rosco_baseline(capsys):
+    """``--turbine nrel5mw``: the MPC of the pitch reference and the turbine's baseline, the ROSCO-like law
+    (its JSON key names it), against the dq plant at 4 blade sections; no motor current (null)."""
+    code = main(["mpc", "--turbine", "nrel5mw", "--mean-wind", "14", "--t-end", "0.5", "--sections", "4",
+                 "--controller", "both", "--json"])
+    assert code == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) >= {"mpc", "rosco"} and "pi" not in out and out["plant_sections"] == 4
+    for k in KEYS:
+        assert k in out["mpc"] and k in out["rosco"]
+    assert out["mpc"]["motor_current_max_a"] is None and out["mpc"]["fallbacks"] == 0
+    assert abs(out["rosco"]["power_mean_w"] / 5e6 - 1) < 0.01 and abs(out["mpc"]["power_mean_w"] / 5e6 - 1) < 0.01
+
+
+def test_mpc_help_names_the_baseline_and_the_sections():
+    args = build_parser().parse_args(["mpc", "--controller", "baseline", "--sections", "8"])
+    assert args.controller == "baseline" and args.sections == 8
+    text = build_parser()._subparsers._group_actions[0].choices["mpc"].format_help()
+    assert "rosco" in text and "--sections" in text

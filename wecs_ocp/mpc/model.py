@@ -26,8 +26,9 @@ role (``rotor_speed``, ``generator_speed``, ``pitch``, ``pitch_rate``, ``pitch_c
 A variable-speed turbine (a torque-commanded generator, the NREL 5 MW) has the same view of its
 own reduced preset (12 states: no rotor flux, no motor current; the ratio drivetrain's twist, the
 generator speed and the converter's torque instead). Its pitch input, found by its role, is the
-collective reference ``pitch_ref`` (rad) of the second-order actuator, whose limits (the pitch
-range, the rate limit) stay in the model; its generator torque command follows the region-3 law
+collective reference ``pitch_ref`` (rad) of the second-order actuator, its ODE the second-order
+law without the actuator's clips (the NMPC keeps the pitch range and the rate limit by its
+constraints, as it keeps the DC servo's); its generator torque command follows the region-3 law
 of the turbine file's ``[controller]`` (:class:`TorqueLaw`, ROSCO's ``VS_ConstPower``), closed
 inside ``ode`` so that the NMPC predicts the torque the turbine will apply. The steady state is
 then the controlled trim (:func:`wecs_ocp.linear.trim.controlled_trim`), where the law gives the
@@ -134,9 +135,9 @@ class ControlModel:
         ``rated_rotor_speed`` (:func:`~wecs_ocp.model.drivetrain.generator.nominal_rotor_speed`:
         the synchronous speed over the gear ratio, or the rated generator speed over it),
         ``gear_ratio``, the pitch range and rate limit, the bounds of the pitch input
-        (``input_min``, ``input_max``: +-the voltage limit, or the pitch range) and its scale
-        ``input_scale`` (the voltage limit, or the pitch the rate limit covers in 1 s), and the DC
-        servo's ``voltage_limit``, ``current_limit`` and ``armature_resistance`` where it has them,
+        (``input_min``, ``input_max``: +-the voltage limit, or the pitch range), and the DC
+        servo's ``voltage_limit``, ``current_limit``, ``armature_resistance`` and the scale of its
+        input ``input_scale`` (the voltage limit) where it has them,
         or the second-order actuator's ``rate_reference_gain`` w / (2 zeta) (1/s: its rate
         reference per pitch error).
     nominal : (nx,) array
@@ -387,8 +388,7 @@ def control_model(turbine: Turbine, surface: AeroSurface | None = None) -> Contr
                       current_limit=pp.current_limit, input_min=-pp.voltage_limit, input_max=pp.voltage_limit,
                       input_scale=pp.voltage_limit)
     else:
-        params.update(input_min=pp.pitch_min, input_max=pp.pitch_max, input_scale=pp.pitch_rate_limit * 1.0,
-                      rate_reference_gain=pp.natural_frequency / (2.0 * pp.damping_ratio))
+        params.update(input_min=pp.pitch_min, input_max=pp.pitch_max, rate_reference_gain=pp.natural_frequency / (2.0 * pp.damping_ratio))
     wind = surf.load_shape["wind"]
     op = (steady_state(model, wind, surf.load_shape["pitch"], power=params["rated_power"]) if law is None
           else operating_point(model, wind))

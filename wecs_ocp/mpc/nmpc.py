@@ -24,7 +24,7 @@ Formulation (one NLP built once, re-solved each sample with new parameters):
   + w_speed ((omega_r,k+1 - omega_rated) / s_omega)^2 + w_slack (S_k + S_k^2); P_ref,k = min(P_rated,
   P at fine pitch at V_k), so that the power term holds rated power above rated wind and fine pitch
   below it; U_s the input's scale (the voltage limit V_lim, or the pitch the rate limit covers in
-  1 s). The speed term is the regulated output where a torque law holds the power (a
+  one sample, rate_lim T_s). The speed term is the regulated output where a torque law holds the power (a
   torque-commanded generator on constant power: the power is flat in the speed until the torque
   saturates, so the pitch must hold the speed); on the grid-tied generator the speed is the slip's
   and its weight is 0;
@@ -125,8 +125,11 @@ def state_scale(model: ControlModel) -> np.ndarray:
 
 
 IPOPT_SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
-#: the rotor-speed weight of a control model with a torque law (:attr:`NmpcSettings.w_speed`)
-SPEED_WEIGHT = 0.1
+#: the rotor-speed weight of a control model with a torque law (:attr:`NmpcSettings.w_speed`). The NREL
+#: 5 MW, 10 s of turbulence at 14 m/s (seed 1) against the dq plant at 8 blade sections, EKF and
+#: persistence: 0.1, 0.03 and 0.01 gave pitch travel 7.97, 5.40 and 4.92 deg and tower-base DEL 7.97,
+#: 7.41 and 6.99 MN m (the ROSCO-like baseline in the same wind: 5.05 deg, 10.84 MN m)
+SPEED_WEIGHT = 0.01
 
 
 @dataclass(frozen=True)
@@ -339,7 +342,9 @@ class NmpcController:
         U = [ca.SX.sym(f"U{k}") for k in range(N)]
         S = [ca.SX.sym(f"S{k}") for k in range(N)]
         wind, pref = ca.SX.sym("wind", N), ca.SX.sym("pref", N)
-        P_r, U_s, r_lim = p["rated_power"], p["input_scale"], p["pitch_rate_limit"]
+        r_lim = p["pitch_rate_limit"]
+        # the input moves' scale: the voltage limit, or the pitch the rate limit covers in one sample
+        P_r, U_s = p["rated_power"], p.get("input_scale", r_lim * s.sample_time)
         U_lo, U_hi, w_rated = p["input_min"], p["input_max"], p["rated_rotor_speed"]
         i_rate, i_pitch, i_vt, i_wr, i_wg = (m.index(n) for n in ("pitch_rate", "pitch", "tower_top_fa_velocity",
                                                                    "rotor_speed", "generator_speed"))
