@@ -40,5 +40,5 @@ def test_a_bad_setting_is_named(sweep_file, settings, match):
 
 def test_an_unknown_controller_in_the_grid_is_named(sweep_file):
     text = STUDY.format(settings="").replace('["mpc", "pi"]', '["mpc", "lqr"]')
-    with pytest.raises(ParameterError, match=r"controller: expected one of mpc, mpc-rti, mpc-preview, pi, got 'lqr'"):
+    with pytest.raises(ParameterError, match=r"controller: expected one of mpc, mpc-rti, mpc-preview, pi, baseline, got 'lqr'"):
         load_sweep(sweep_file(text))

@@ -45,7 +45,8 @@ def test_the_view_takes_the_pitch_reference_and_closes_the_torque_law(vmodel, nr
     assert law(0.5 * c.PC_RefSpd) == c.VS_MaxTq   # the constant power's torque saturates at VS_MaxTq
 
 
-@pytest.mark.parametrize("wind", [14.0, 16.0, 18.0])
+@pytest.mark.parametrize("wind", [pytest.param(14.0, marks=pytest.mark.slow), 16.0,
+                                  pytest.param(18.0, marks=pytest.mark.slow)])
 def test_steady_states_are_the_full_models_controlled_trim(vmodel, nrel5mw_dq, wind):
     """The view's equilibrium (the law closed) against the full flexible model's controlled trim:
     rated speed and power, pitch within 0.1 deg, tower-base moment (thrust) within 1.5 %."""
@@ -112,7 +113,6 @@ def test_open_loop_solve_from_the_14_ms_trim_holds_rated_power(vmodel, nmpc):
     assert np.max(np.abs(np.degrees(second.plan_u[:len(second.plan_u) // 2] - u))) < 0.1
 
 
-@pytest.mark.slow
 def test_a_wind_step_is_rejected_within_the_pitch_rate_limit(nrel, vmodel, nmpc):
     """A 14 -> 15 m/s step (the preview seeing it: lidar-like) against the control model's own DAE (the
     actuator's clips included, the torque law at the sampled speed): the pitch goes to the 15 m/s trim's

@@ -388,7 +388,8 @@ def control_model(turbine: Turbine, surface: AeroSurface | None = None) -> Contr
                       current_limit=pp.current_limit, input_min=-pp.voltage_limit, input_max=pp.voltage_limit,
                       input_scale=pp.voltage_limit)
     else:
-        params.update(input_min=pp.pitch_min, input_max=pp.pitch_max, rate_reference_gain=pp.natural_frequency / (2.0 * pp.damping_ratio))
+        params.update(input_min=pp.pitch_min, input_max=pp.pitch_max,
+                      rate_reference_gain=pp.natural_frequency / (2.0 * pp.damping_ratio))
     wind = surf.load_shape["wind"]
     op = (steady_state(model, wind, surf.load_shape["pitch"], power=params["rated_power"]) if law is None
           else operating_point(model, wind))
