@@ -45,8 +45,8 @@ def test_the_view_takes_the_pitch_reference_and_closes_the_torque_law(vmodel, nr
     assert law(0.5 * c.PC_RefSpd) == c.VS_MaxTq   # the constant power's torque saturates at VS_MaxTq
 
 
-@pytest.mark.parametrize("wind", [pytest.param(14.0, marks=pytest.mark.slow), 16.0,
-                                  pytest.param(18.0, marks=pytest.mark.slow)])
+@pytest.mark.slow
+@pytest.mark.parametrize("wind", [14.0, 16.0, 18.0])
 def test_steady_states_are_the_full_models_controlled_trim(vmodel, nrel5mw_dq, wind):
     """The view's equilibrium (the law closed) against the full flexible model's controlled trim:
     rated speed and power, pitch within 0.1 deg, tower-base moment (thrust) within 1.5 %."""

@@ -271,7 +271,8 @@ def graded_stages(horizon_samples: int, fine: int = 4, factor: int = 4) -> tuple
 
 @dataclass(frozen=True)
 class MpcStep:
-    """One NMPC solve: the first voltage ``u`` (V), the plan (states (N+1, 14), voltages (N,)),
+    """One NMPC solve: the first pitch input ``u`` (the motor voltage, V, or the pitch reference, rad),
+    the plan (states (N+1, nx), inputs (N,)),
     solver status, success, iteration count, solve time (s, wall clock of the solver call),
     cost, and whether it is a fallback (the shifted previous plan)."""
 
@@ -516,11 +517,11 @@ class NmpcController:
                        success=False, iterations=0, solve_time=0.0, cost=float("nan"), fallback=True)
 
     def step(self, x_est: np.ndarray, preview: np.ndarray | float) -> MpcStep:
-        """Solve for the voltage plan from the estimate ``x_est`` (14,) and the wind ``preview``.
+        """Solve for the input plan from the estimate ``x_est`` (nx,) and the wind ``preview``.
 
         Parameters
         ----------
-        x_est : (14,) array
+        x_est : (nx,) array
             State estimate (SI, the model's :attr:`~.model.ControlModel.states`).
         preview : float or (N,) array (m/s)
             Wind over the horizon; a number is held over the horizon (persistence).
