@@ -144,5 +144,4 @@ def test_closed_loop_against_the_4_section_dq_plant(nrel, vmodel, nmpc):
         assert m["power_rms_error_w"] < 0.01 * vmodel.params["rated_power"]
         assert np.max(np.abs(r.data["rotor_speed"] / vmodel.params["rated_rotor_speed"] - 1)) < 0.02
         assert m["constraint_violation_max"] == 0.0 and np.isnan(m["motor_current_max_a"])
-        assert np.all(np.isfinite(r.data["generator_torque"]))
     assert m.get("fallbacks", 0) == 0

@@ -59,8 +59,7 @@ from .nmpc import MpcSolveError, MpcStep, NmpcController, NmpcSettings
 from .plant import ModelPlant, PlantSample, SampledPlant
 
 COLUMNS = ("time", "wind", "power", "generator_speed", "rotor_speed", "pitch", "pitch_rate", "current", "current_max",
-           "voltage", "command", "tower_top_acc", "tower_base_moment", "lss_torque", "blade_root_moment", "wind_estimate",
-           "generator_torque")
+           "voltage", "command", "tower_top_acc", "tower_base_moment", "lss_torque", "blade_root_moment", "wind_estimate")
 #: the controllers of :func:`run_closed_loop`
 CONTROLLERS = ("mpc", "baseline", "pi", "rosco")
 
@@ -355,7 +354,7 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries | WindBox, t_end: float, 
                 command = pi.step(meas.power)
             rows.append([times[k], v[k], meas.power, meas.generator_speed, meas.rotor_speed, meas.pitch, meas.pitch_rate,
                          meas.current, meas.current_max, meas.voltage, command, meas.tower_top_acc, meas.tower_base_moment,
-                         meas.lss_torque, meas.blade_root_moment, wind_est, meas.generator_torque])
+                         meas.lss_torque, meas.blade_root_moment, wind_est])
             x = plant.step(x, command, float(v[k]), float(v[k + 1]), float(times[k]), torque)
             if progress is not None:
                 progress(float(times[k + 1]), float(times[-1]))
