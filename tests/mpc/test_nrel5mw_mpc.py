@@ -32,9 +32,11 @@ def vmodel(nrel):
 
 
 def test_the_view_takes_the_pitch_reference_and_closes_the_torque_law(vmodel, nrel):
-    """Found by role: the pitch reference of the second-order actuator is the input; no motor current,
-    so no current state, bound or measurement; the torque law is the controller table's constant power."""
+    """Found by role: the pitch reference of the file's ideal actuator is the input (no pitch states: the
+    pitch is the input); no motor current, so no current state, bound or measurement; the torque law is
+    the controller table's constant power."""
     assert vmodel.pitch_input == "pitch_ref" and vmodel.model.pitch_input == "angle"
+    assert nrel.pitch.kind == "ideal" and not vmodel.has("pitch") and not vmodel.has("pitch_rate")
     assert not vmodel.has("pitch_current") and "current" not in vmodel.measurements
     assert vmodel.measurements == ("generator_speed", "pitch", "tower_top_acc", "power")
     p, c = vmodel.params, nrel.controller
@@ -62,10 +64,27 @@ def test_steady_states_are_the_full_models_controlled_trim(vmodel, nrel5mw_dq, w
     assert y["tower_base_moment"] == pytest.approx(full.value(sig["tower_base_moment"]), rel=0.015)
 
 
-def test_the_actuator_is_the_second_order_law_inside_its_limits(vmodel, nrel):
+@pytest.fixture(scope="module")
+def lagged(nrel):
+    """The NREL 5 MW with ROSCO's second-order actuator model (PA_Mode 2: PA_CornerFreq 3.14 rad/s and
+    PA_Damping 0.707 of the deck's DISCON.IN) instead of the deck's ideal one, and its control model."""
+    from dataclasses import replace
+
+    from wecs_ocp.parameters import SecondOrderPitchParams
+
+    p = nrel.pitch
+    lag = SecondOrderPitchParams(natural_frequency=3.14, damping_ratio=0.707, pitch_min=p.pitch_min, pitch_max=p.pitch_max,
+                                 pitch_rate_limit=p.pitch_rate_limit)
+    t = replace(nrel, pitch=lag)
+    return t, control_model(t)
+
+
+@pytest.mark.slow
+def test_the_actuator_is_the_second_order_law_inside_its_limits(lagged):
     """Inside the pitch range and the rate limit the view's actuator equals the preset's component
     (theta'' = w^2 (u - theta) - 2 zeta w theta', the file's w and zeta); the view leaves the limits
     out (the NMPC keeps within them by its constraints)."""
+    nrel, vmodel = lagged
     pa = nrel.pitch
     x, u = vmodel.steady_state(16.0, power=vmodel.params["rated_power"])
     i_rate, i_pitch = vmodel.index("pitch_rate"), vmodel.index("pitch")
@@ -116,8 +135,9 @@ def test_open_loop_solve_from_the_14_ms_trim_holds_rated_power(vmodel, nmpc):
 def test_a_wind_step_is_rejected_within_the_pitch_rate_limit(nrel, vmodel, nmpc):
     """A 14 -> 15 m/s step (the preview seeing it: lidar-like) against the control model's own DAE (the
     actuator's clips included, the torque law at the sampled speed): the pitch goes to the 15 m/s trim's
-    within 0.2 deg in 10 s, the rotor speed stays within 2 % of rated (the soft limit), the pitch rate
-    within PC_MaxRat, and no solve falls back."""
+    within 0.2 deg in 10 s, the rotor speed stays within 2 % of rated (the soft limit), the pitch's
+    steps within PC_MaxRat times the sample time (the ideal actuator's rate is the step over the
+    sample), and no solve falls back."""
     wind = step(14.0, 15.0, 1.0, 12.0)
     s = ClosedLoopSettings(plant="model", estimator="full-state", preview="perfect", nmpc=nmpc.settings)
     r = run_closed_loop(nrel, wind, 10.0, "mpc", s, model=vmodel, nmpc=nmpc)

@@ -287,9 +287,10 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries | WindBox, t_end: float, 
     times = Ts * np.arange(n + 1)
     v = wind(times)
     plant = closed_loop_plant(turbine, s, controller, cm, box)
-    x_eq, _ = cm.steady_state(float(v[0]), power=cm.params["rated_power"]) if v[0] > cm.params["rated_wind"] else \
+    x_eq, u_eq = cm.steady_state(float(v[0]), power=cm.params["rated_power"]) if v[0] > cm.params["rated_wind"] else \
         cm.steady_state(float(v[0]), pitch=cm.params["pitch_min"])
-    pitch0 = float(np.clip(x_eq[cm.index("pitch")], cm.params["pitch_min"], cm.params["pitch_max"]))
+    beta_eq = x_eq[cm.index("pitch")] if cm.has("pitch") else u_eq   # an ideal actuator's pitch is its command
+    pitch0 = float(np.clip(beta_eq, cm.params["pitch_min"], cm.params["pitch_max"]))
     x, command = plant.initial_state(float(v[0]), pitch0)
     rows: list[list[float]] = []
     solve_times: list[float] = []
@@ -316,6 +317,9 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries | WindBox, t_end: float, 
     if controller == "rosco":
         rosco = _rosco(turbine, plant, x, command, float(v[0]), Ts)
     voltage_input = cm.model.pitch_input == "voltage"
+    # an ideal actuator's pitch steps at the samples (its rate output is zero): the column carries
+    # the sample's mean rate, the step over the sample time, which the rate limit bounds
+    stepped, last_pitch = not cm.has("pitch_rate"), pitch0
     try:
         for k in range(n):
             meas: PlantSample = plant.sample(x, command, float(v[k]), float(times[k]), torque)
@@ -352,7 +356,9 @@ def run_closed_loop(turbine: Turbine, wind: WindSeries | WindBox, t_end: float, 
                     ekf.predict(command)
             else:
                 command = pi.step(meas.power)
-            rows.append([times[k], v[k], meas.power, meas.generator_speed, meas.rotor_speed, meas.pitch, meas.pitch_rate,
+            rate = (meas.pitch - last_pitch) / Ts if stepped else meas.pitch_rate
+            last_pitch = meas.pitch
+            rows.append([times[k], v[k], meas.power, meas.generator_speed, meas.rotor_speed, meas.pitch, rate,
                          meas.current, meas.current_max, meas.voltage, command, meas.tower_top_acc, meas.tower_base_moment,
                          meas.lss_torque, meas.blade_root_moment, wind_est])
             x = plant.step(x, command, float(v[k]), float(v[k + 1]), float(times[k]), torque)

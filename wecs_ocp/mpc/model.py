@@ -282,7 +282,9 @@ class ControlModel:
         return x, u
 
     def _pitch_guess(self) -> float:
-        return float(self.nominal[self.index("pitch")]) if self.nominal is not None else self.turbine.pitch.pitch_min
+        if self.nominal is None or not self.has("pitch"):
+            return self.turbine.pitch.pitch_min
+        return float(self.nominal[self.index("pitch")])
 
     def linear(self, wind: float, pitch: float) -> control.StateSpace:
         """The model linearised at its equilibrium at ``wind`` (m/s) and ``pitch`` (rad)
@@ -388,8 +390,9 @@ def control_model(turbine: Turbine, surface: AeroSurface | None = None) -> Contr
                       current_limit=pp.current_limit, input_min=-pp.voltage_limit, input_max=pp.voltage_limit,
                       input_scale=pp.voltage_limit)
     else:
-        params.update(input_min=pp.pitch_min, input_max=pp.pitch_max,
-                      rate_reference_gain=pp.natural_frequency / (2.0 * pp.damping_ratio))
+        params.update(input_min=pp.pitch_min, input_max=pp.pitch_max)
+        if isinstance(pp, SecondOrderPitchParams):
+            params["rate_reference_gain"] = pp.natural_frequency / (2.0 * pp.damping_ratio)
     wind = surf.load_shape["wind"]
     op = (steady_state(model, wind, surf.load_shape["pitch"], power=params["rated_power"]) if law is None
           else operating_point(model, wind))

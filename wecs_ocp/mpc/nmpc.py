@@ -347,11 +347,14 @@ class NmpcController:
         # the input moves' scale: the voltage limit, or the pitch the rate limit covers in one sample
         P_r, U_s = p["rated_power"], p.get("input_scale", r_lim * s.sample_time)
         U_lo, U_hi, w_rated = p["input_min"], p["input_max"], p["rated_rotor_speed"]
-        i_rate, i_pitch, i_vt, i_wr, i_wg = (m.index(n) for n in ("pitch_rate", "pitch", "tower_top_fa_velocity",
-                                                                   "rotor_speed", "generator_speed"))
+        i_vt, i_wr, i_wg = (m.index(n) for n in ("tower_top_fa_velocity", "rotor_speed", "generator_speed"))
+        # an ideal actuator has no pitch states: the pitch is the input, its rate limit bounds the moves
+        ideal = not m.has("pitch")
+        i_rate, i_pitch = (None, None) if ideal else (m.index("pitch_rate"), m.index("pitch"))
         ratio = p["gear_ratio"]
         gain = p.get("rate_reference_gain")
         n_path = d if gain is not None else 0
+        n_move = 1 if ideal else 0
         s_wr, s_vt = float(self._scale[i_wr]), float(self._scale[i_vt])
         g, names, lbg, ubg = [], [], [], []   # x_0 = (estimate, previous voltage) by its bounds, set per solve
         J, res = 0, []
@@ -374,7 +377,14 @@ class NmpcController:
                 names += [f"rate reference k={k} point {j}" for j in range(1, d + 1)]
                 lbg += [-1.0] * d
                 ubg += [1.0] * d
-            du, dr = U[k] - Up[k], end[i_rate] - X[k][i_rate]
+            if n_move:   # one sample's travel at the rate limit (the plant applies each move at once)
+                g.append((U[k] - Up[k]) / (r_lim * s.sample_time))
+                names.append(f"pitch move k={k}")
+                lbg.append(-1.0)
+                ubg.append(1.0)
+            du = U[k] - Up[k]
+            dr = ca.SX(0.0) if ideal else end[i_rate] - X[k][i_rate]
+            beta = U[k] if ideal else end[i_pitch]
             # the cost is a sum of squares plus the slacks' linear term (the Gauss-Newton Hessian's form)
             # a stage of L samples stands for L samples' terms: its end state's terms weigh L, and its
             # rate change, spread over L samples, (dr / L)^2 L; one voltage move per stage
@@ -382,7 +392,7 @@ class NmpcController:
             res.append(ca.vertcat(np.sqrt(L * s.w_power) * (power - pref[k]) / P_r, np.sqrt(s.w_voltage_move) * du / U_s,
                                   np.sqrt(s.w_rate_move / L) * dr / r_lim, np.sqrt(L * s.w_tower) * end[i_vt] / s_vt,
                                   np.sqrt(L * s.w_torsion) * (end[i_wr] - end[i_wg] / ratio) / s_wr,
-                                  np.sqrt(L * s.w_fine) * (end[i_pitch] - p["pitch_min"]), np.sqrt(s.w_slack) * S[k]))
+                                  np.sqrt(L * s.w_fine) * (beta - p["pitch_min"]), np.sqrt(s.w_slack) * S[k]))
             if s.w_speed:
                 res.append(np.sqrt(L * s.w_speed) * (end[i_wr] - w_rated) / s_wr)
             J += s.w_slack * S[k]
@@ -395,8 +405,9 @@ class NmpcController:
         lo_x, hi_x = -np.inf * np.ones(nx), np.inf * np.ones(nx)
         if m.has("pitch_current"):
             lo_x[m.index("pitch_current")], hi_x[m.index("pitch_current")] = -p["current_limit"], p["current_limit"]
-        lo_x[i_rate], hi_x[i_rate] = -r_lim, r_lim
-        lo_x[i_pitch], hi_x[i_pitch] = p["pitch_min"], p["pitch_max"]
+        if not ideal:
+            lo_x[i_rate], hi_x[i_rate] = -r_lim, r_lim
+            lo_x[i_pitch], hi_x[i_pitch] = p["pitch_min"], p["pitch_max"]
         lo_x, hi_x = (lo_x - self._offset) / self._scale, (hi_x - self._offset) / self._scale
         free = -np.inf * np.ones(nx), np.inf * np.ones(nx)
         lbx, ubx, wnames = [], [], []
@@ -419,8 +430,9 @@ class NmpcController:
         self._next_node = np.searchsorted(nodes, nodes[:-1] + 1, side="right") - 1
         self._nxs = nx + 1                      # the stage state
         self._stage = nx + 1 + 2 + nx * d       # variables per stage
-        self._gstage = nx + 1 + nx * d + 2 + n_path     # constraints per stage
-        layout = {"N": N, "nx": [nx + 1] * (N + 1), "nu": [nx * d + 2] * N + [0], "ng": [nx * d + 2 + n_path] * N + [0]}
+        self._gstage = nx + 1 + nx * d + 2 + n_path + n_move     # constraints per stage
+        layout = {"N": N, "nx": [nx + 1] * (N + 1), "nu": [nx * d + 2] * N + [0],
+                  "ng": [nx * d + 2 + n_path + n_move] * N + [0]}
         self._solver, self._make_cold = self._make_solvers({"x": w, "p": P, "f": J, "g": ca.vertcat(*g)}, layout)
         self._cold: ca.Function | None = None
         self._w_fn = ca.Function("unpack", [w], [ca.horzcat(*X), ca.vertcat(*U)])
