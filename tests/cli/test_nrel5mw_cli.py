@@ -65,7 +65,7 @@ def test_modes_of_the_blade(run):
 def test_paper_only_commands_say_so(run, argv):
     code, _, err = run(*argv, "--turbine", "nrel5mw")
     assert code != 0 and "is for the paper's turbine" in err
-    assert "trim, linearize, campbell, power-curve, simulate and sweep" in err
+    assert "trim, linearize, campbell, power-curve, simulate, mpc and sweep" in err
 
 
 def test_simulate_eog_under_the_rosco_law(run, tmp_path):

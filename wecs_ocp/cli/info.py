@@ -131,7 +131,7 @@ def paper_turbine_only(t: Turbine, command: str) -> Turbine:
         raise ParameterError(f"wecs-ocp {command} is for the paper's turbine (a staged gearbox, an induction generator on "
                              f"the grid, DC-motor pitch servos); {t.name} has a {have}. For it use info, modes "
                              "--component blade|tower, polar, cp-curve, trim, linearize, campbell, power-curve, "
-                             "simulate and sweep")
+                             "simulate, mpc and sweep")
     return t
 
 

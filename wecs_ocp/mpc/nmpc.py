@@ -130,6 +130,15 @@ IPOPT_SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 #: persistence: 0.1, 0.03 and 0.01 gave pitch travel 7.97, 5.40 and 4.92 deg and tower-base DEL 7.97,
 #: 7.41 and 6.99 MN m (the ROSCO-like baseline in the same wind: 5.05 deg, 10.84 MN m)
 SPEED_WEIGHT = 0.01
+#: the weight of the input's moves when the input is the pitch itself (:attr:`NmpcSettings.w_pitch_step`:
+#: an ideal actuator, no lag between the command and the blade). The NREL 5 MW (PA_Mode 0), 10 s of
+#: turbulence (seed 1) against the dq plant at 8 blade sections, EKF and persistence, against the
+#: ROSCO-like law in the same wind (power RMS error, pitch travel, tower-base DEL): at 14 m/s the
+#: move weight 1e-2 (the servo's) travelled 175.7 deg in 20 s against the law's 9.1; 1, 10, 100,
+#: 300 and 1000 gave 41.5, 20.4, 10.1, 8.06 and 4.27 deg in 10 s (the law 5.31), 1000 a power error
+#: of 349 kW (the law's 547) and a DEL of 26.8 MN m (32.6); at 18 m/s 1000 gave 274 kW, 5.75 deg and
+#: 35.2 MN m against 343 kW, 6.43 deg and 40.8 MN m
+PITCH_STEP_WEIGHT = 1e3
 
 
 @dataclass(frozen=True)
@@ -147,7 +156,11 @@ class NmpcSettings:
         Cost weights (see the module docstring for the normalisations). w_power 10 and w_tower
         0.3 come from a sweep against the PI on the dq plant with the EKF's wind step and the power
         limit below (``studies/mpc_tuning.py --power-limit-sweep``, ``docs/mpc.md``).
-        ``w_voltage_move`` weighs the moves of the pitch input, whichever it is.
+        ``w_voltage_move`` weighs the moves of the pitch input of an actuator with dynamics (the
+        DC servo's voltage, a second-order actuator's reference).
+    w_pitch_step : float (-)
+        The weight of the moves when the input is the pitch itself (an ideal actuator: the control
+        model has no pitch state), in place of ``w_voltage_move`` (:data:`PITCH_STEP_WEIGHT`).
     w_speed : float (-), optional
         Weight of the rotor speed's deviation from rated (over its scale). None: 0 without a torque
         law in the control model (the grid-tied generator: the speed is the slip's), else
@@ -198,6 +211,7 @@ class NmpcSettings:
     collocation_degree: int = 3
     w_power: float = 10.0
     w_voltage_move: float = 1e-2
+    w_pitch_step: float = PITCH_STEP_WEIGHT
     w_rate_move: float = 1e-2
     w_tower: float = 0.3
     w_torsion: float = 1e-3
@@ -389,7 +403,8 @@ class NmpcController:
             # a stage of L samples stands for L samples' terms: its end state's terms weigh L, and its
             # rate change, spread over L samples, (dr / L)^2 L; one voltage move per stage
             L = float(s.stage_samples[k])
-            res.append(ca.vertcat(np.sqrt(L * s.w_power) * (power - pref[k]) / P_r, np.sqrt(s.w_voltage_move) * du / U_s,
+            w_move = s.w_pitch_step if ideal else s.w_voltage_move
+            res.append(ca.vertcat(np.sqrt(L * s.w_power) * (power - pref[k]) / P_r, np.sqrt(w_move) * du / U_s,
                                   np.sqrt(s.w_rate_move / L) * dr / r_lim, np.sqrt(L * s.w_tower) * end[i_vt] / s_vt,
                                   np.sqrt(L * s.w_torsion) * (end[i_wr] - end[i_wg] / ratio) / s_wr,
                                   np.sqrt(L * s.w_fine) * (beta - p["pitch_min"]), np.sqrt(s.w_slack) * S[k]))
