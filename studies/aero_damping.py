@@ -49,7 +49,7 @@ from wecs_ocp.linear.mbc import mbc3
 from wecs_ocp.linear.modal import ModalAnalysis, modal_analysis, track_modes
 from wecs_ocp.linear.surface import preset_model
 from wecs_ocp.linear.trim import OperatingPoint, operating_point, steady_state
-from wecs_ocp.model.turbine import TurbineModel
+from wecs_ocp.model.turbine import KINEMATIC_PITCH_KINDS, TurbineModel
 from wecs_ocp.parameters import Turbine
 
 RPM = 30.0 / np.pi
@@ -105,7 +105,7 @@ def log_decrement(zeta: float) -> float:
 
 def model_of(turbine: Turbine) -> TurbineModel:
     """The turbine's reference model (preset dq) with the pitch commands ``wecs-ocp campbell`` uses."""
-    pitch_input = "angle" if turbine.pitch.kind == "second-order" else "voltage"
+    pitch_input = "angle" if turbine.pitch.kind in KINEMATIC_PITCH_KINDS else "voltage"
     return preset_model(turbine, "dq", pitch_input=pitch_input)
 
 
