@@ -1,15 +1,17 @@
-"""Tuning of the NMPC and its EKF against the PI: one wind and seed, several settings variants.
+"""Tuning of the NMPC and its EKF against the baseline: one wind and seed, several settings variants.
 
 Each variant changes fields of :class:`~wecs_ocp.mpc.nmpc.NmpcSettings` (``nmpc.NAME=VALUE``) and
 :class:`~wecs_ocp.mpc.estimator.EkfSettings` (``ekf.NAME=VALUE``) from the shipped defaults; every
-variant and the PI run the same IEC turbulence (TI 0.14, rotor-effective wind) against the ``dq`` plant, the
+variant and the turbine's baseline (the PI, or the ROSCO-like law of a variable-speed turbine) run the
+same IEC turbulence (TI 0.14, rotor-effective wind) against the ``dq`` plant, the
 MPC with the EKF and persistence of its wind estimate. Writes studies/out/mpc_tuning.csv and prints
-the power RMS error, pitch travel and tower-base DEL of each against the PI's.
+the power RMS error, pitch travel and tower-base DEL of each against the baseline's.
 
-    python studies/mpc_tuning.py [--wind V] [--turbine T] [--seed 1] [--t-end 60] [--variant LABEL:KEY=VALUE,...] [--out DIR]
+    python studies/mpc_tuning.py [--wind V] [--turbine T] [--seed 1] [--t-end 60] [--sections N]
+                                 [--variant LABEL:KEY=VALUE,...] [--out DIR]
     python studies/mpc_tuning.py --power-limit-sweep   # the sweep of docs/mpc.md, "Tuning", about 50 CPU-min
 
-Without ``--variant`` or ``--power-limit-sweep`` it runs the shipped defaults and the PI. ``--fast``: 2 s
+Without ``--variant`` or ``--power-limit-sweep`` it runs the shipped defaults and the baseline. ``--fast``: 2 s
 against the control model as the plant (smoke test).
 """
 from __future__ import annotations
@@ -76,6 +78,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="a settings variant (repeatable), e.g. 'fast wind:ekf.wind_std=0.04,nmpc.w_power=10'")
     ap.add_argument("--power-limit-sweep", action="store_true",
                     help="run the sweep of the soft power limit and the weights (docs/mpc.md, 'Tuning')")
+    ap.add_argument("--sections", type=int, default=None, help="blade sections of the dq plant (default the file's)")
     ap.add_argument("--fast", action="store_true", help="2 s against the control model (smoke test)")
     ap.add_argument("--out", type=Path, default=OUT)
     args = ap.parse_args(argv)
@@ -86,18 +89,21 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(str(exc))
     if not (args.t_end > 0 and (args.wind is None or args.wind > 0)):
         ap.error("--t-end and --wind must be positive")
+    if args.sections is not None and args.sections < 1:
+        ap.error(f"--sections must be at least 1, got {args.sections}")
     turbine = load_turbine(args.turbine)
     model = control_model(turbine)
     args.wind = reference_wind(turbine) if args.wind is None else args.wind
     t_end = 2.0 if args.fast else args.t_end
-    base = ClosedLoopSettings(plant="model" if args.fast else "dq")
+    base = ClosedLoopSettings(plant="model" if args.fast else "dq", plant_sections=args.sections)
     if args.fast:
         base = replace(base, nmpc=replace(base.nmpc, horizon_steps=10, collocation_degree=2))
     wind = rotor_effective(turbulence(args.wind, t_end + 1.0, seed=args.seed, hub_height=turbine.turbine.hub_height,
                                       ti=0.14, dt=base.sample_time), turbine.rotor_radius)
     rows = []
-    pi = metrics(run_closed_loop(turbine, wind, t_end, "pi", base, model=model))
-    rows.append({"label": "pi", "changes": "", **pi})
+    baseline = run_closed_loop(turbine, wind, t_end, "baseline", base, model=model)
+    pi = metrics(baseline)
+    rows.append({"label": baseline.controller, "changes": "", **pi})
     for label, nm, ek in variants:
         s = replace(base, nmpc=replace(base.nmpc, **nm), ekf=replace(base.ekf, **ek))
         m = metrics(run_closed_loop(turbine, wind, t_end, "mpc", s, model=model))
@@ -108,7 +114,7 @@ def main(argv: list[str] | None = None) -> int:
         w = csv.DictWriter(fh, fieldnames=list(dict.fromkeys(k for r in rows for k in r)), restval="")
         w.writeheader()
         w.writerows(rows)
-    print(f"{args.wind:g} m/s, seed {args.seed}, {t_end:g} s, plant {base.plant}; change against the PI")
+    print(f"{args.wind:g} m/s, seed {args.seed}, {t_end:g} s, plant {base.plant}; change against the {baseline.controller}")
     print(f"{'variant':45s} {'power RMS err (kW)':>20s} {'pitch travel (deg)':>20s} {'tower DEL (MN m)':>20s}")
     for r in rows:
         cells = []

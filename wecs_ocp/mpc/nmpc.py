@@ -126,18 +126,19 @@ def state_scale(model: ControlModel) -> np.ndarray:
 
 IPOPT_SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 #: the rotor-speed weight of a control model with a torque law (:attr:`NmpcSettings.w_speed`). The NREL
-#: 5 MW, 10 s of turbulence at 14 m/s (seed 1) against the dq plant at 8 blade sections, EKF and
-#: persistence: 0.1, 0.03 and 0.01 gave pitch travel 7.97, 5.40 and 4.92 deg and tower-base DEL 7.97,
+#: 5 MW with ROSCO's second-order actuator model (PA_Mode 2: a turbine file with ``[pitch] kind =
+#: "second-order"``), 10 s of turbulence at 14 m/s (seed 1) against the dq plant at 8 blade sections, EKF
+#: and persistence: 0.1, 0.03 and 0.01 gave pitch travel 7.97, 5.40 and 4.92 deg and tower-base DEL 7.97,
 #: 7.41 and 6.99 MN m (the ROSCO-like baseline in the same wind: 5.05 deg, 10.84 MN m)
 SPEED_WEIGHT = 0.01
 #: the weight of the input's moves when the input is the pitch itself (:attr:`NmpcSettings.w_pitch_step`:
 #: an ideal actuator, no lag between the command and the blade). The NREL 5 MW (PA_Mode 0), 10 s of
-#: turbulence (seed 1) against the dq plant at 8 blade sections, EKF and persistence, against the
-#: ROSCO-like law in the same wind (power RMS error, pitch travel, tower-base DEL): at 14 m/s the
-#: move weight 1e-2 (the servo's) travelled 175.7 deg in 20 s against the law's 9.1; 1, 10, 100,
-#: 300 and 1000 gave 41.5, 20.4, 10.1, 8.06 and 4.27 deg in 10 s (the law 5.31), 1000 a power error
-#: of 349 kW (the law's 547) and a DEL of 26.8 MN m (32.6); at 18 m/s 1000 gave 274 kW, 5.75 deg and
-#: 35.2 MN m against 343 kW, 6.43 deg and 40.8 MN m
+#: turbulence against the dq plant at 8 blade sections (``python studies/mpc_tuning.py --turbine nrel5mw
+#: --wind 14 --t-end 10 --sections 8 --variant step1000:nmpc.w_pitch_step=1000 ...``): at 14 m/s the
+#: weights 1, 10, 100, 300 and 1000 gave pitch travel 4.58, 4.64, 4.19, 2.44 and 0.84 deg (the
+#: ROSCO-like law 4.59) at power RMS errors of 1.1 to 3.1 kW (the law 15 kW) and tower-base DELs of
+#: 6.4 to 8.3 MN m (10.2); at 18 m/s 1000 gave 4.0 kW, 1.89 deg and 9.54 MN m against 26 kW, 5.04 deg
+#: and 11.8 MN m
 PITCH_STEP_WEIGHT = 1e3
 
 
