@@ -68,6 +68,7 @@ ROWS = [
     ("mpc --t-end 1 --sample-time 5", 2, "--sample-time 5 s is longer than --t-end 1 s"),
     ("mpc --t-end 5 --ti 2", 2, "--ti must lie in [0, 1)"),
     ("mpc --t-end nan", 2, "--t-end must be a positive number"),
+    ("mpc --turbine nrel5mw --plant paper --t-end 5", 2, "preset 'paper' does not fit a variable-speed generator"),
     ("sweep {tmp}/s.toml --workers 0 --results /proc/x", 2, "--results /proc/x: cannot write into the folder"),
     ("sweep {tmp}/s.toml --workers 0 --turbine {tmp}/none.toml", 2, "none.toml"),
     ("pitch-step --plot /proc/x/p.png", 2, "cannot write into the folder"),

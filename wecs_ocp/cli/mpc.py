@@ -151,6 +151,7 @@ def nmpc_settings(args: argparse.Namespace, grid: str) -> NmpcSettings:
 
 def run_mpc(args: argparse.Namespace) -> int:
     from ..linear.surface import reference_wind
+    from ..model.turbine import check_buildable
     from ..mpc.baseline import PiSettings
     from ..mpc.closed_loop import ClosedLoopSettings, hub_wind, metrics, resolve_controller, run_closed_loop
     from ..mpc.model import control_model
@@ -159,6 +160,8 @@ def run_mpc(args: argparse.Namespace) -> int:
     _check(args)
     plot_dir = output_dir(args.plot, "--plot") if args.plot else None
     turbine = turbine_from(args)
+    if args.plant != "model":
+        check_buildable(turbine, args.plant)   # before the wind, the control model and the plant are built
     if args.mean_wind is None:
         args.mean_wind = reference_wind(turbine)
     grid = args.grid or ("graded" if args.solver == "rti" else "uniform")
