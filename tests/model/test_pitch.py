@@ -94,3 +94,21 @@ def test_bad_arguments_are_parameter_errors(turbine):
         pitch_controller(turbine, k_p=-1.0)
     with pytest.raises(ParameterError, match="kind"):
         pitch_step_response(turbine, kind="torque", step=1.0)
+
+
+def test_without_limits_the_armature_takes_the_commanded_voltage(turbine):
+    """limits=False (the optimiser's model): L i' = v - R i - k N w at any command and current, the
+    applied voltage is the command, and the power balance still closes."""
+    pp = turbine.pitch
+    servo = pitch_servo(turbine, limits=False)
+    rng = np.random.default_rng(7)
+    for _ in range(50):
+        x = np.array([rng.uniform(-3, 3) * pp.current_limit, rng.uniform(-0.5, 0.5), 0.0])
+        v = rng.uniform(-3, 3) * pp.voltage_limit
+        out = servo.evaluate(x, u=np.array([v, rng.uniform(-3e4, 3e4)]))
+        emf = pp.motor_constant * pp.gear_ratio * x[1]
+        assert out["ode"][0] == pytest.approx((v - pp.armature_resistance * x[0] - emf) / pp.armature_inductance, rel=1e-12)
+        assert out["y"][servo.index("y", "voltage_applied")] == v
+        dH, ports, mod, diss = (float(q) for q in servo.balance_function(x, [], [v, 1e4], np.zeros(2)))
+        p_src = servo.evaluate(x, u=np.array([v, 1e4]))["y"][servo.index("y", "p_source")]
+        assert abs(dH - (ports + mod + p_src - diss)) <= 1e-9 * max(abs(dH), abs(ports), abs(diss), abs(p_src))

@@ -163,3 +163,16 @@ def test_a_fast_second_order_actuator_trims_to_the_ideal_point(nrel_pair):
     op = controlled_trim(fast, 14.0)
     assert op.pitch == pytest.approx(a.pitch, abs=1e-9) and op.residual_norm < 1e-8
     assert op.value(fast.signals["generator_speed"]) == pytest.approx(a.value(m.signals["generator_speed"]), rel=1e-9)
+
+
+def test_without_limits_the_actuators_follow_their_laws_beyond_the_limits(rng):
+    """pitch_limits=False (the optimiser's model): theta'' = w^2 (u - theta) - 2 zeta w theta' at any
+    reference and rate, and the ideal actuator's pitch is the reference itself."""
+    act = second_order_pitch_actuator(frequency=W, damping=ZETA, limits=False, **LIMITS)
+    ideal = ideal_pitch_actuator(pitch_min=LIMITS["pitch_min"], pitch_max=LIMITS["pitch_max"], limits=False)
+    for _ in range(50):
+        rate, theta, ref = rng.uniform(-1.0, 1.0), rng.uniform(-0.5, 2.0), rng.uniform(-3.0, 3.0)
+        ode = act.evaluate(np.array([rate, theta]), u=np.array([ref, rng.uniform(-1e5, 1e5)]))["ode"]
+        assert ode[0] == pytest.approx(W**2 * (ref - theta) - 2 * ZETA * W * rate, rel=1e-12, abs=1e-12)
+        assert ode[1] == rate
+        assert ideal.evaluate(np.zeros(0), u=np.array([ref, 0.0]))["y"][ideal.index("y", "pitch")] == ref

@@ -62,7 +62,8 @@ def pitch_load_torque(pitching_moment: float | ca.SX) -> float | ca.SX:
     return -pitching_moment
 
 
-def pitch_servo(turbine: Turbine, *, blades: int = 1, name: str = "pitch", blade: int = 0) -> Component:
+def pitch_servo(turbine: Turbine, *, blades: int = 1, name: str = "pitch", blade: int = 0,
+                limits: bool = True) -> Component:
     """The pitch servo of one blade (or ``blades`` identical drives on one collective angle).
 
     Parameters
@@ -75,6 +76,10 @@ def pitch_servo(turbine: Turbine, *, blades: int = 1, name: str = "pitch", blade
         Component name.
     blade : int
         1..B: blade k's servo (its signals tagged so), 0: a collective one.
+    limits : bool
+        The drive's voltage clip and current limiter (module docstring); False: the armature
+        equation with the commanded voltage applied, the smooth model an optimiser needs (its
+        bounds keep the voltage and the current within the limits).
 
     Returns
     -------
@@ -108,7 +113,7 @@ def pitch_servo(turbine: Turbine, *, blades: int = 1, name: str = "pitch", blade
 
     v_hi = R * i + emf + gain * (i_lim - i)
     v_lo = R * i + emf - gain * (i_lim + i)
-    v_a = clip(clip(clip(v_cmd, -v_lim, v_lim), v_lo, v_hi), -v_lim, v_lim)
+    v_a = clip(clip(clip(v_cmd, -v_lim, v_lim), v_lo, v_hi), -v_lim, v_lim) if limits else v_cmd
     ode = ca.vertcat((v_a - R * i - emf) / L, (blades * N * k * i - B * w + torque) / J, w)
     return with_blade(make_component(
         name,

@@ -57,7 +57,7 @@ from .component import Component, Port, Signal, make_component, with_blade
 
 
 def second_order_pitch_actuator(*, frequency: float, damping: float, pitch_min: float, pitch_max: float,
-                                rate_limit: float, name: str = "pitch", blade: int = 0) -> Component:
+                                rate_limit: float, name: str = "pitch", blade: int = 0, limits: bool = True) -> Component:
     """The second-order pitch actuator of the module docstring.
 
     Parameters
@@ -74,6 +74,10 @@ def second_order_pitch_actuator(*, frequency: float, damping: float, pitch_min: 
         Component name.
     blade : int
         1..B: blade k's actuator (its signals tagged so), 0: a collective one.
+    limits : bool
+        The clips of the reference and of the rate reference; False: the second-order law itself,
+        the smooth model an optimiser needs (its bounds keep the reference within the range and
+        the rate reference within the rate limit, where the two laws are the same).
 
     Returns
     -------
@@ -97,8 +101,10 @@ def second_order_pitch_actuator(*, frequency: float, damping: float, pitch_min: 
     x = ca.SX.sym("x", 2)
     rate, theta = x[0], x[1]
     u = ca.SX.sym("u", 2)
-    ref = ca.fmin(ca.fmax(u[0], pitch_min), pitch_max)
-    rate_ref = ca.fmin(ca.fmax(w / (2.0 * zeta) * (ref - theta), -rate_limit), rate_limit)
+    ref = ca.fmin(ca.fmax(u[0], pitch_min), pitch_max) if limits else u[0]
+    rate_ref = w / (2.0 * zeta) * (ref - theta)
+    if limits:
+        rate_ref = ca.fmin(ca.fmax(rate_ref, -rate_limit), rate_limit)
     return with_blade(make_component(
         name,
         states=[Signal("pitch_rate", "rad/s", "pitch rate", role="pitch_rate", family="pitch"),
@@ -116,7 +122,8 @@ def second_order_pitch_actuator(*, frequency: float, damping: float, pitch_min: 
     ), blade)
 
 
-def ideal_pitch_actuator(*, pitch_min: float, pitch_max: float, name: str = "pitch", blade: int = 0) -> Component:
+def ideal_pitch_actuator(*, pitch_min: float, pitch_max: float, name: str = "pitch", blade: int = 0,
+                         limits: bool = True) -> Component:
     """The ideal pitch actuator of the module docstring: the pitch is the clipped reference.
 
     Parameters
@@ -127,6 +134,9 @@ def ideal_pitch_actuator(*, pitch_min: float, pitch_max: float, name: str = "pit
         Component name.
     blade : int
         1..B: blade k's actuator (its signals tagged so), 0: a collective one.
+    limits : bool
+        The clip of the reference to the range; False: the pitch is the reference (an optimiser
+        bounds it).
 
     Returns
     -------
@@ -150,6 +160,6 @@ def ideal_pitch_actuator(*, pitch_min: float, pitch_max: float, name: str = "pit
         u=u,
         outputs=[Signal("rate", "rad/s", "pitch rate (the held reference's pitch stands still)", role="pitch_rate"),
                  Signal("pitch", "rad", "pitch angle", role="pitch")],
-        y=ca.vertcat(ca.SX(0.0), ca.fmin(ca.fmax(u[0], pitch_min), pitch_max)),
+        y=ca.vertcat(ca.SX(0.0), ca.fmin(ca.fmax(u[0], pitch_min), pitch_max) if limits else u[0]),
         ports=[Port("blade", "torque_blade", "rate", "effort", "pitch bearing to the blade root")],
     ), blade)

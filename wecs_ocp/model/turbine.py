@@ -353,7 +353,8 @@ def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = 
                 shear_exponent: float = 0.0, bem_options: BemOptions | None = None, polar: Polars | None = None,
                 aero: str | None = None, surface: AeroSurface | None = None, prefix: str = "",
                 dynamic_inflow: str | OyeInflow = "none", dynamic_stall: str | OyeStall = "none",
-                wind_box: WindBox | None = None, tower_shadow: TowerShadow | None = None) -> TurbineModel:
+                wind_box: WindBox | None = None, tower_shadow: TowerShadow | None = None,
+                pitch_limits: bool = True) -> TurbineModel:
     """Assemble the turbine.
 
     Parameters
@@ -396,6 +397,11 @@ def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = 
         shear is the box's (``shear_exponent`` must be 0). Default: the hub-point wind.
     tower_shadow : TowerShadow, optional
         The tower's potential-flow disturbance on the section winds (AeroDyn's ``TwrPotent = 1``).
+    pitch_limits : bool
+        The pitch drives' saturations (the DC servo's voltage clip and current limiter, the
+        kinematic actuators' pitch range and rate limit). False builds the drives' laws without
+        them: the model of an optimiser, whose bounds keep the commands and states within the
+        limits and whose dynamics must be smooth (a clip is a kink with a zero gradient beyond it).
     """
     if pitch_input not in ("angle", "voltage"):
         raise ParameterError(f"pitch_input must be 'angle' or 'voltage', got '{pitch_input}'")
@@ -432,7 +438,7 @@ def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = 
                                  "wecs_ocp.linear.surface.reduced_model(turbine)")
         if shear_exponent:
             raise ParameterError(f"the reduced preset takes a rotor-effective wind: no shear, got exponent {shear_exponent}")
-        return _reduced(turbine, surface, sections, pitch_input)
+        return _reduced(turbine, surface, sections, pitch_input, pitch_limits)
     pre = PRESETS[preset]
     if not pre.flexible_rotor:
         raise ParameterError(f"preset '{preset}': the section-by-section assembly needs the flexible blades; the modal "
@@ -488,7 +494,7 @@ def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = 
 
     # ---- pitch, drivetrain, generator --------------------------------------------------------
     for k in range(1, B + 1):
-        parts = _pitch(turbine, k, pitch_input)
+        parts = _pitch(turbine, k, pitch_input, pitch_limits)
         comps += parts.comps
         bonds += parts.bonds
         links += parts.links
@@ -503,10 +509,12 @@ def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = 
 
     dae = assemble(f"wecs_{preset}", comps, bonds, links, inputs, blocks,
                    meta={"preset": preset, "sections": n, "pitch_input": pitch_input, "aero": aero,
-                         "dynamic_inflow": _option_name(inflow), "dynamic_stall": _option_name(stall)}, prefix=prefix)
+                         "pitch_limits": pitch_limits, "dynamic_inflow": _option_name(inflow),
+                         "dynamic_stall": _option_name(stall)}, prefix=prefix)
     return TurbineModel(turbine=turbine, preset=pre, dae=dae, blade=blade, pitch_input=pitch_input,
                         shear_exponent=shear_exponent, signals=output_roles(dae), aero=aero,
-                        meta={"sections": sections, "prefix": prefix, "bonds": [(b.a, b.b) for b in bonds],
+                        meta={"sections": sections, "prefix": prefix, "pitch_limits": pitch_limits,
+                              "bonds": [(b.a, b.b) for b in bonds],
                           "dynamic_inflow": dynamic_inflow, "dynamic_stall": dynamic_stall,
                               "wind_box": wind_box, "tower_shadow": tower_shadow,
                               "bond_signals": [_bond_signals(comps, b) for b in bonds],
@@ -576,7 +584,7 @@ class _Parts:
     inputs: list[Signal] = field(default_factory=list)
 
 
-def _pitch(turbine: Turbine, k: int, pitch_input: str) -> _Parts:
+def _pitch(turbine: Turbine, k: int, pitch_input: str, limits: bool) -> _Parts:
     """Blade k's pitch drive bonded to its root and linked to its aerodynamics, with its command input.
 
     The DC servo of a blade rigid in torsion carries the blade's pitch inertia (the blade is then
@@ -588,14 +596,14 @@ def _pitch(turbine: Turbine, k: int, pitch_input: str) -> _Parts:
     p = turbine.pitch
     ref = Signal(f"pitch_ref{k}", "rad", "pitch reference", role="pitch_ref", blade=k)
     if isinstance(p, SecondOrderPitchParams | IdealPitchParams):
-        out.comps.append(_kinematic_actuator(p, name, k))
+        out.comps.append(_kinematic_actuator(p, name, k, limits))
         out.links.append(Link(f"input:pitch_ref{k}", f"{name}.pitch_ref"))
         out.inputs.append(ref)
         return out
     if turbine.blade.rigid_torsion:
         turbine = with_changes(turbine, pitch={"blade_pitch_inertia": p.blade_pitch_inertia
                                                + float(np.sum(turbine.blade.torsional_inertia))})
-    out.comps.append(pitch_servo(turbine, name=name, blade=k))
+    out.comps.append(pitch_servo(turbine, name=name, blade=k, limits=limits))
     if pitch_input == "angle":
         ctrl = f"{name}_control"
         out.comps.append(pitch_controller(turbine, name=ctrl, blade=k))
@@ -671,7 +679,8 @@ def output_roles(dae: Dae) -> dict[str, str]:
     return out
 
 
-def _reduced(turbine: Turbine, surface: AeroSurface, sections: int | None, pitch_input: str) -> TurbineModel:
+def _reduced(turbine: Turbine, surface: AeroSurface, sections: int | None, pitch_input: str,
+             pitch_limits: bool) -> TurbineModel:
     """The reduced preset (module docstring): one collective rotor on the rotor-effective wind.
 
     Components: ``rotor`` (:func:`~.structure.modal_rotor.modal_rotor_component` with the surface's
@@ -692,7 +701,7 @@ def _reduced(turbine: Turbine, surface: AeroSurface, sections: int | None, pitch
              Link("rotor.aero.omega", "aero.omega"), Link("pitch.pitch", "aero.pitch")]
     links += [Link(f"aero.{k}", f"rotor.aero.{k}") for k in ("torque", "thrust", "pitch_moment")]
     inputs = [Signal("wind", "m/s", "rotor-effective wind speed", role="wind")]
-    drive, powertrain = _reduced_pitch(turbine, pitch_input), _reduced_powertrain(turbine)
+    drive, powertrain = _reduced_pitch(turbine, pitch_input, pitch_limits), _reduced_powertrain(turbine)
     comps += drive.comps[:1] + powertrain.comps + drive.comps[1:]   # the servo's position loop last (the state order)
     for parts in (drive, powertrain):
         bonds += parts.bonds
@@ -702,33 +711,35 @@ def _reduced(turbine: Turbine, surface: AeroSurface, sections: int | None, pitch
     edge = comps[0].meta["edge"]
     edge_ratio = edge.coupling / edge.modal_mass   # the edge mode's absolute velocity per rotor speed, at rest on the rotor
     dae = assemble("wecs_reduced", comps, bonds, links, inputs, blocks,
-                   meta={"preset": "reduced", "sections": sections, "pitch_input": pitch_input, "aero": "surface"})
+                   meta={"preset": "reduced", "sections": sections, "pitch_input": pitch_input, "aero": "surface",
+                         "pitch_limits": pitch_limits})
     signals = {**output_roles(dae), "azimuth": "rotor.psi1",
                "aero_torque": "aero.torque", "aero_power": "aero.power", "thrust": "aero.thrust", "tsr": "aero.tsr",
                "aero_pitch_moment": "aero.pitch_moment", "aero_speed": "rotor.aero.omega",
                "aero_axial_velocity": "rotor.aero.v_axial", "edge_rate": "rotor.edge.rate", "flap_rate": "rotor.flap.rate"}
     return TurbineModel(turbine=turbine, preset=PRESETS["reduced"], dae=dae, blade=blade, pitch_input=pitch_input,
                         shear_exponent=0.0, signals=signals, aero="surface",
-                        meta={"sections": sections, "surface": surface, "rigid_rotation": {"rotor.edge.w": edge_ratio},
+                        meta={"sections": sections, "surface": surface, "pitch_limits": pitch_limits,
+                              "rigid_rotation": {"rotor.edge.w": edge_ratio},
                               "bonds": [(b.a, b.b) for b in bonds],
                               "bond_signals": [_bond_signals(comps, b) for b in bonds],
                               "links": [(k.source, k.target) for k in links],
                               "components": [c.name for c in comps], "blocks": [b.name for b in blocks]})
 
 
-def _reduced_pitch(turbine: Turbine, pitch_input: str) -> _Parts:
+def _reduced_pitch(turbine: Turbine, pitch_input: str, limits: bool) -> _Parts:
     """The reduced preset's collective pitch drive ``pitch`` with its command input: the DC servo
     carrying the blades' torsional inertia on its axis (with its position loop ``pitch_control`` on
     angle inputs), or the kinematic second-order or ideal actuator."""
     p = turbine.pitch
     ref = Signal("pitch_ref", "rad", "collective pitch reference", role="pitch_ref")
     if isinstance(p, SecondOrderPitchParams | IdealPitchParams):
-        return _Parts(comps=[_kinematic_actuator(p, "pitch", 0)], links=[Link("input:pitch_ref", "pitch.pitch_ref")],
+        return _Parts(comps=[_kinematic_actuator(p, "pitch", 0, limits)], links=[Link("input:pitch_ref", "pitch.pitch_ref")],
                       inputs=[ref])
     B = turbine.turbine.n_blades
     rigid = with_changes(turbine, pitch={"blade_pitch_inertia": p.blade_pitch_inertia
                                          + float(np.sum(turbine.blade.torsional_inertia))})
-    out = _Parts(comps=[_servo_tags(pitch_servo(rigid, blades=B, name="pitch"))])
+    out = _Parts(comps=[_servo_tags(pitch_servo(rigid, blades=B, name="pitch", limits=limits))])
     if pitch_input == "angle":
         out.comps.append(pitch_controller(rigid, name="pitch_control"))
         out.links += [Link("input:pitch_ref", "pitch_control.pitch_ref"), Link("pitch.pitch", "pitch_control.pitch"),
@@ -740,12 +751,13 @@ def _reduced_pitch(turbine: Turbine, pitch_input: str) -> _Parts:
     return out
 
 
-def _kinematic_actuator(p: SecondOrderPitchParams | IdealPitchParams, name: str, blade: int) -> Component:
+def _kinematic_actuator(p: SecondOrderPitchParams | IdealPitchParams, name: str, blade: int, limits: bool) -> Component:
     """The kinematic pitch actuator of the file's kind (blade k's, or 0: the collective one)."""
     if isinstance(p, IdealPitchParams):
-        return ideal_pitch_actuator(pitch_min=p.pitch_min, pitch_max=p.pitch_max, name=name, blade=blade)
+        return ideal_pitch_actuator(pitch_min=p.pitch_min, pitch_max=p.pitch_max, name=name, blade=blade, limits=limits)
     return second_order_pitch_actuator(frequency=p.natural_frequency, damping=p.damping_ratio, pitch_min=p.pitch_min,
-                                       pitch_max=p.pitch_max, rate_limit=p.pitch_rate_limit, name=name, blade=blade)
+                                       pitch_max=p.pitch_max, rate_limit=p.pitch_rate_limit, name=name, blade=blade,
+                                       limits=limits)
 
 
 def _reduced_powertrain(turbine: Turbine) -> _Parts:
@@ -796,7 +808,8 @@ def with_options(model: TurbineModel, **changes: object) -> TurbineModel:
                              "surface": model.meta.get("surface"),
                              "dynamic_inflow": model.meta.get("dynamic_inflow", "none"),
                              "dynamic_stall": model.meta.get("dynamic_stall", "none"),
-                             "wind_box": model.meta.get("wind_box"), "tower_shadow": model.meta.get("tower_shadow")}
+                             "wind_box": model.meta.get("wind_box"), "tower_shadow": model.meta.get("tower_shadow"),
+                             "pitch_limits": model.meta.get("pitch_limits", True)}
     if changes.get("preset", model.preset.name) != model.preset.name and "aero" not in changes:
         kw["aero"] = None   # the new preset's default form
     kw.update(changes)

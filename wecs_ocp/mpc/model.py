@@ -15,9 +15,10 @@ coupled at 0.80 and 1.05 Hz, as in the ``dq`` plant.
 :class:`ControlModel` is a thin view of that DAE for the NMPC, the EKF and the baseline: its
 states are the DAE's less the cyclic azimuth (14), its input the motor voltage, its parameter
 the rotor-effective wind; ``ode`` and ``output`` wrap ``dae.function`` and
-``dae.output_function``, the armature in ``ode`` without the drive's voltage clip and
-current-limiting stage (the NMPC keeps within them by its bounds; the plant,
-:class:`~.plant.ModelPlant`, keeps them), :meth:`~ControlModel.steady_state` is the trim
+``dae.output_function`` of the same preset built without the pitch drive's limits
+(``build_model(..., pitch_limits=False)``: the armature with the commanded voltage, without the
+voltage clip and the current-limiting stage; the NMPC keeps within them by its bounds, and the
+plant, :class:`~.plant.ModelPlant`, runs the limited model), :meth:`~ControlModel.steady_state` is the trim
 (:func:`wecs_ocp.linear.trim.steady_state`) and :meth:`~ControlModel.linear` the linearisation
 (:func:`wecs_ocp.linear.linearize.linearize`). States are addressed by their DAE name or their
 role (``rotor_speed``, ``generator_speed``, ``pitch``, ``pitch_rate``, ``pitch_current``,
@@ -26,13 +27,13 @@ role (``rotor_speed``, ``generator_speed``, ``pitch``, ``pitch_rate``, ``pitch_c
 A variable-speed turbine (a torque-commanded generator, the NREL 5 MW) has the same view of its
 own reduced preset (12 states: no rotor flux, no motor current; the ratio drivetrain's twist, the
 generator speed and the converter's torque instead). Its pitch input, found by its role, is the
-collective reference ``pitch_ref`` (rad) of the second-order actuator, its ODE the second-order
-law without the actuator's clips (the NMPC keeps the pitch range and the rate limit by its
-constraints, as it keeps the DC servo's); its generator torque command follows the region-3 law
-of the turbine file's ``[controller]`` (:class:`TorqueLaw`, ROSCO's ``VS_ConstPower``), closed
-inside ``ode`` so that the NMPC predicts the torque the turbine will apply. The steady state is
-then the controlled trim (:func:`wecs_ocp.linear.trim.controlled_trim`), where the law gives the
-trim's torque.
+collective reference ``pitch_ref`` (rad) of the kinematic actuator, its ODE the second-order
+law without the actuator's clips, or the ideal actuator's pitch the reference itself (the NMPC
+keeps the pitch range and the rate limit by its constraints, as it keeps the DC servo's); its
+generator torque command follows the region-3 law of the turbine file's ``[controller]``
+(:class:`TorqueLaw`, ROSCO's ``VS_ConstPower``), closed inside ``ode`` so that the NMPC predicts
+the torque the turbine will apply. The steady state is then the controlled trim
+(:func:`wecs_ocp.linear.trim.controlled_trim`), where the law gives the trim's torque.
 """
 from __future__ import annotations
 
@@ -50,7 +51,7 @@ from ..linear.trim import operating_point, steady_state
 from ..model.aero.surface import AeroSurface
 from ..model.drivetrain.generator import nominal_rotor_speed
 from ..model.structure.modal_rotor import rotor_blade_modes
-from ..model.turbine import TurbineModel, build_model
+from ..model.turbine import TurbineModel, build_model, with_options
 from ..parameters import PitchParams, SecondOrderPitchParams, Turbine
 
 #: the view's outputs and the preset's signals that carry them (SI), those the preset has, in this order
@@ -309,7 +310,8 @@ def _outputs(model: TurbineModel) -> tuple[str, ...]:
 
 
 def _view(model: TurbineModel, law: TorqueLaw | None) -> tuple[ca.Function, ca.Function, ca.Function]:
-    """ode, output and energy of the view as SX Functions of (x, u, wind)."""
+    """ode, output and energy of the view as SX Functions of (x, u, wind); ``model`` is built
+    without the pitch drive's limits (``pitch_limits=False``), which the NMPC keeps by its bounds."""
     dae = model.dae
     kept = _kept(model)
     x, u, wind = ca.SX.sym("x", len(kept)), ca.SX.sym("u"), ca.SX.sym("wind")
@@ -325,25 +327,6 @@ def _view(model: TurbineModel, law: TorqueLaw | None) -> tuple[ca.Function, ca.F
         inputs[dae.role("u", "generator_torque_ref")] = law.symbolic(full[dae.role("x", "generator_speed")])
     args = (0.0, full, ca.SX(0, 1), inputs, ca.SX(0, 1))
     xdot = dae.function(*args)[0][kept]
-    if dae.find("y", role="pitch_voltage_applied"):
-        # the drive's limits left out: the armature equation L i' = v_a - R i - k N w (pitch_servo)
-        # with the commanded voltage for the applied one. The NMPC keeps the voltage and the current
-        # within them by its bounds; a clip inside the NLP is a kink with a zero gradient beyond it,
-        # where the current-limiting stage binds from about 2/3 of the voltage limit at half the
-        # current limit (docs/mpc.md: IPOPT's iterations, fatrop's failures, the qrqp RTI's QPs).
-        applied = dae.output_function(*args)[dae.role("y", "pitch_voltage_applied")]
-        i_cur = kept.index(dae.role("x", "pitch_current"))
-        xdot[i_cur] += (u - applied) / model.turbine.pitch.armature_inductance
-    elif isinstance(model.turbine.pitch, SecondOrderPitchParams):
-        # the actuator's limits left out likewise: theta'' = w^2 (u - theta) - 2 zeta w theta', the
-        # second-order law that second_order_pitch_actuator follows inside its limits. The NMPC keeps
-        # u within the pitch range and the rate reference w / (2 zeta) (u - theta) within the rate
-        # limit by its constraints (then the plant's actuator is this law exactly); the clips inside
-        # the NLP stopped IPOPT at its iteration limit after a 1 m/s wind step at 14 m/s
-        pa = model.turbine.pitch
-        w, zeta = pa.natural_frequency, pa.damping_ratio
-        i_rate, i_pitch = kept.index(dae.role("x", "pitch_rate")), kept.index(dae.role("x", "pitch"))
-        xdot[i_rate] = w * w * (u - x[i_pitch]) - 2.0 * zeta * w * x[i_rate]
     # common subexpressions eliminated: the assembled DAE repeats the ports' expressions (about
     # a quarter of the operations), and every NLP of the MPC evaluates these at each stage
     xdot = ca.cse(xdot)
@@ -380,7 +363,7 @@ def control_model(turbine: Turbine, surface: AeroSurface | None = None) -> Contr
     model = build_model(turbine, "reduced", pitch_input="voltage" if voltage else "angle", surface=surf)
     dae = model.dae
     law = TorqueLaw.from_turbine(turbine) if dae.find("u", role="generator_torque_ref") else None
-    ode, output, energy = _view(model, law)
+    ode, output, energy = _view(with_options(model, pitch_limits=False), law)
     ratio = turbine.drivetrain.ratio
     params = {"rated_power": turbine.turbine.rated_power, "rated_rotor_speed": nominal_rotor_speed(turbine),
               "gear_ratio": ratio, "pitch_min": pp.pitch_min, "pitch_max": pp.pitch_max,
