@@ -72,6 +72,8 @@ WIND_OFFSETS = (-2.0, 0.0, 4.0)
 TI = 0.14
 KEYS = ["power_mean_w", "power_rms_error_w", "power_max_w", "pitch_travel_deg", "pitch_rate_std_deg_s",
         "motor_current_max_a", "tower_base_del_nm", "lss_del_nm", "blade_root_del_nm", "constraint_violation_max"]
+#: the MPCs' own figures in the summary (NaN for the PI and the baseline): solve times and the samples that fell back
+SOLVER_KEYS = ["solve_time_median_s", "solve_time_max_s", "iterations_median", "fallbacks"]
 
 
 def _mean(values: list[float]) -> float:
@@ -82,7 +84,8 @@ def _mean(values: list[float]) -> float:
 
 def write_tables(rows: list[dict], out: Path) -> None:
     """mpc_closed_loop.csv (every run), mpc_closed_loop_summary.csv (means over the seeds, the MPCs'
-    change against the PI) and mpc_closed_loop_summary.png (bars of the means, the seeds as dots)."""
+    change against the PI or the baseline, and the MPCs' solve times, iterations and fallbacks) and
+    mpc_closed_loop_summary.png (bars of the means, the seeds as dots)."""
     out.mkdir(parents=True, exist_ok=True)
     fields = list(dict.fromkeys(k for r in rows for k in r))
     with open(out / "mpc_closed_loop.csv", "w", newline="") as fh:
@@ -95,13 +98,13 @@ def write_tables(rows: list[dict], out: Path) -> None:
     mpcs = [c for c in controllers if c != ref]
 
     def runs_of(mean: float, c: str, k: str) -> list[float]:
-        return [r[k] for r in rows if r["mean_wind_m_s"] == mean and r["controller"] == c]
+        return [r.get(k, float("nan")) for r in rows if r["mean_wind_m_s"] == mean and r["controller"] == c]
     with open(out / "mpc_closed_loop_summary.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["mean_wind_m_s", "metric", "seeds", *[c.replace("-", "_") for c in controllers],
                     *[f"{c.replace('-', '_')}_vs_{ref}_percent" for c in mpcs]])
         for mean in winds:
-            for k in KEYS:
+            for k in KEYS + SOLVER_KEYS:
                 vals = {c: _mean(runs_of(mean, c, k)) for c in controllers}
                 change = {c: 100 * (vals[c] / vals[ref] - 1) if ref and vals.get(ref) else float("nan") for c in mpcs}
                 w.writerow([mean, k, len(runs_of(mean, controllers[0], k)), *[f"{vals[c]:.6g}" for c in controllers],

@@ -122,11 +122,12 @@ def check_mpc_closed_loop(out: Path) -> None:
         wind, metric = float(row["mean_wind_m_s"]), row["metric"]
         means = {}
         for c in {r["controller"] for r in runs}:
-            vals = [float(r[metric]) for r in runs if r["controller"] == c and float(r["mean_wind_m_s"]) == wind]
+            # the MPCs' solve times are empty cells in the PI's rows
+            vals = [float(r[metric] or "nan") for r in runs if r["controller"] == c and float(r["mean_wind_m_s"]) == wind]
             means[c] = np.mean(vals)
             assert float(row[c.replace("-", "_")]) == pytest.approx(means[c], rel=1e-5, nan_ok=True), (metric, c)
         for c in means.keys() - {"pi"}:
-            if np.isfinite(means[c]) and means["pi"]:
+            if np.isfinite(means[c]) and np.isfinite(means["pi"]) and means["pi"]:
                 change = float(row[f"{c.replace('-', '_')}_vs_pi_percent"])
                 assert change == pytest.approx(100 * (means[c] / means["pi"] - 1), abs=0.051), (metric, c)
     assert imread(out / "mpc_closed_loop_summary.png").ndim == 3
