@@ -177,14 +177,14 @@ def test_tip_body_determinant_reduces_to_the_references():
 
 @pytest.mark.parametrize("sections, tolerance", [(None, 2e-4), (20, 5e-5)])
 def test_uniform_tower_first_bending_frequencies_with_the_top_body(uniform, sections, tolerance):
-    """Fore-aft and side-side from their own EI; measured +1.61e-4 at the file's 10 sections, +4.0e-5 at 20."""
+    """Fore-aft and side-side from their own EI and their own rotary inertia of the top body (tilt and
+    roll); measured +1.61e-4 at the file's 10 sections, +4.0e-5 at 20."""
     m, H = 4000.0, 60.0
-    lam = _tip_body_lambda(uniform.tower_top_mass / (m * H), uniform.tower_top_inertia / (m * H**3))
     r = tower_modes(uniform, sections)
     f = dict(zip(r.names, r.frequencies_hz, strict=True))
-    for family, EI in (("fore-aft", 2e11), ("side-side", 1.5e11)):
+    for family, EI, J in (("fore-aft", 2e11, uniform.tower_top_inertia), ("side-side", 1.5e11, uniform.tower_top_roll_inertia)):
+        lam = _tip_body_lambda(uniform.tower_top_mass / (m * H), J / (m * H**3))
         assert f[f"tower 1st {family}"] == pytest.approx(lam**2 * math.sqrt(EI / (m * H**4)) / (2 * math.pi), rel=tolerance)
-    assert f["tower 1st side-side"] / f["tower 1st fore-aft"] == pytest.approx(math.sqrt(1.5 / 2.0), rel=1e-9)
 
 
 def test_refining_a_stiffness_form_blade_keeps_mass_stiffness_and_blend(uniform):

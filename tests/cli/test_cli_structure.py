@@ -51,10 +51,13 @@ def test_modes_json_and_plot(capsys, tmp_path, component):
     mu = getattr(load_turbine(), component).damping
     assert np.ptp(mu) == 0.0
     np.testing.assert_allclose(out["damping_ratios"], mu[0] * 2 * np.pi * f / 2, rtol=1e-7)   # measured: 1.8e-9
-    first = {"tower": ("tower 1st fore-aft", 0.957741), "blade": ("blade 1st flap", 0.0663539)}[component]
-    assert out["names"][0] == first[0] and f[0] == pytest.approx(first[1], rel=1e-5)   # measured, N = 12
-    if component == "tower":   # equal I fore-aft and side-side: every bending frequency twice
-        np.testing.assert_allclose(f[0::2], f[1::2], rtol=1e-12)
+    first = {"tower": ("tower 1st fore-aft", 0.957726), "blade": ("blade 1st flap", 0.0663539)}[component]
+    assert f[out["names"].index(first[0])] == pytest.approx(first[1], rel=1e-5)   # measured, N = 12
+    if component == "tower":   # equal I fore-aft and side-side: each order once in each direction, the
+        # side-side below (the top body's roll inertia holds the rotor's polar inertia, its tilt half of it)
+        for order in ("1st", "2nd", "3rd"):
+            fa, ss = (f[out["names"].index(f"tower {order} {d}")] for d in ("fore-aft", "side-side"))
+            assert ss < fa
     assert imread(plot).shape[:2] == (540, 960)   # 8 x 4.5 in at 120 dpi
     # the figure's curves: clamped at the root (0), normalised to a peak of 1, the 1st mode without a node
     result = tower_modes(load_turbine(), 12) if component == "tower" else blade_modes(load_turbine().blade, 12, 0.0)

@@ -291,26 +291,15 @@ def test_pybmodes_puts_the_tip_inertias_on_the_families_we_read(deck_folder):
 
 
 def test_the_rigid_rna_body_is_the_shipped_turbines(deck_folder):
-    """The deck's rigid rotor-nacelle assembly against the shipped turbine file's nacelle, hub, blade sections and
-    geometry summed by hand with the shaft taken level: its mass, its tilt inertia (nacelle, half the hub's
-    and the coned rotor's polar inertia, the rotor's masses at their distances from the top; measured
-    +0.05 %) and its roll inertia (nacelle, the rotor's polar inertia, the rotor's mass at the apex height;
-    +0.45 %, the 5 deg shaft tilt turning part of the polar inertia into the yaw)."""
+    """The deck's rigid rotor-nacelle assembly (summed here from pyBmodes' reading of the ElastoDyn files, the
+    blades' distributed mass at 2001 points) against the shipped turbine file's (``Turbine.tower_top_mass``,
+    ``tower_top_inertia``, ``tower_top_roll_inertia``: the file's nacelle, hub, 16 blade sections and
+    geometry): mass, and tilt and roll inertias about the tower top (measured +0.12 % and +0.15 %)."""
     t = _shipped_turbine()
     body = rigid_rna_body(deck_folder)
-    b, g, n_blades = t.blade, t.geometry, t.turbine.n_blades
-    radial, axial = b.section_radius * np.cos(g.precone), b.section_radius * np.sin(g.precone)
-    polar = n_blades * float(np.sum(b.mass * radial**2))
-    apex_x = g.overhang * np.cos(g.shaft_tilt)
-    apex_z = g.tower_top_to_shaft + g.overhang * np.sin(g.shaft_tilt)
-    rotor_mass = t.hub.mass + n_blades * b.total_mass
-    tilt = (t.nacelle.tilt_inertia + 0.5 * (t.hub.inertia + polar) + t.hub.mass * (apex_x**2 + apex_z**2)
-            + n_blades * float(np.sum(b.mass * ((apex_x + axial) ** 2 + apex_z**2))))
-    nacelle_roll = t.nacelle.yaw_inertia + t.nacelle.mass * (t.nacelle.cm_vertical**2 - t.nacelle.cm_downwind**2)
-    roll = nacelle_roll + polar + t.hub.inertia + rotor_mass * apex_z**2
     assert body["mass"] == pytest.approx(t.tower_top_mass, rel=1e-6)
-    assert body["tilt"] == pytest.approx(tilt, rel=0.002)
-    assert body["roll"] == pytest.approx(roll, rel=0.006)
+    assert t.tower_top_inertia == pytest.approx(body["tilt"], rel=0.002)
+    assert t.tower_top_roll_inertia == pytest.approx(body["roll"], rel=0.002)
     # the centre of mass of pyBmodes' BModes-format NREL 5 MW tower sample (01_nrel5mw_land_tower.bmi: cm_axial
     # 1.96699 m, cm_loc -0.41378 m, from the OC3 Hywind documentation)
     assert body["cm_z"] == pytest.approx(1.96699, abs=0.005) and body["cm_x"] == pytest.approx(-0.41378, abs=0.01)
@@ -325,6 +314,19 @@ def test_our_tower_matches_pybmodes_with_the_same_top_body(figures, deck_folder)
     tol = REFS["model"]["tolerance_tower_rel"]
     for name, _ in TOWER_MODES:
         assert ours[name] == pytest.approx(figures["tower_rigid_rna"][name], rel=tol), name
+
+
+def test_the_default_tower_top_body_is_the_rigid_assembly(figures):
+    """``tower_modes(turbine)`` (what ``wecs-ocp modes --component tower`` runs) with its default top body, the
+    turbine file's rigid rotor-nacelle assembly, against pyBmodes with the deck's: as close as with the same
+    body (:func:`test_our_tower_matches_pybmodes_with_the_same_top_body`)."""
+    from wecs_ocp.model.structure.tower import tower_modes
+
+    r = tower_modes(_shipped_turbine())
+    ours = dict(zip(r.names, r.frequencies_hz, strict=True))
+    tol = REFS["model"]["tolerance_tower_rel"]
+    for name, label in TOWER_MODES:
+        assert ours[label] == pytest.approx(figures["tower_rigid_rna"][name], rel=tol), name
 
 
 def test_our_p_delta_softens_the_tower_as_pybmodes_gravity(figures, deck_folder):
@@ -356,7 +358,8 @@ def test_the_blade_is_within_2_percent_of_pybmodes_from_24_sections(figures, tmp
 
 def main() -> None:
     """Print our blade's frequencies against pyBmodes (with the structural twist) at 16, 24, 32 and 48 sections,
-    and our tower's against pyBmodes' with the same rigid rotor-nacelle assembly at 10, 20, 40 and 80."""
+    and our tower's against pyBmodes' with the same rigid rotor-nacelle assembly at 6 to 80 sections, and with the
+    turbine file's own rigid assembly (``tower_modes``' default body)."""
     import tempfile
 
     from deck_text import find_deck_folder
@@ -377,10 +380,17 @@ def main() -> None:
     body = rigid_rna_body(find_deck_folder())
     print("rigid rotor-nacelle assembly: " + ", ".join(f"{k} {v:.6g}" for k, v in body.items()))
     t = load_turbine("nrel5mw")
-    for sections in (10, 20, 40, 80):
+    from wecs_ocp.model.structure.tower import tower_modes
+
+    for sections in (6, 8, 10, 12, 20, 40, 80):
         ours = our_tower_figures(t, body, sections)
         print(f"tower N = {sections:2d}, against pyBmodes with the same top body: " + ", ".join(
             f"{k} {v:.4f} Hz ({100 * (v / ref['tower_rigid_rna'][k] - 1):+.2f} %)" for k, v in ours.items()))
+        r = tower_modes(t, sections)
+        default = dict(zip(r.names, r.frequencies_hz, strict=True))
+        print(f"tower N = {sections:2d}, the file's own body: " + ", ".join(
+            f"{k} {default[label]:.4f} Hz ({100 * (default[label] / ref['tower_rigid_rna'][k] - 1):+.2f} %)"
+            for k, label in TOWER_MODES))
 
 
 if __name__ == "__main__":

@@ -105,9 +105,10 @@ def test_rotation_stiffens_flap_and_softens_edge_relative(turbine):
 def test_tower_frequency_against_plausibility(turbine):
     """docs/paper.md (plausibility): steel tower with a ~35 t top, first fore-aft near 0.95 Hz."""
     r = tower_modes(turbine, 40)
-    assert r.names[:2] == ("tower 1st fore-aft", "tower 1st side-side")
-    assert r.frequencies_hz[0] == pytest.approx(0.95, rel=0.05)
-    assert r.damping_ratios[0] == pytest.approx(0.01 * np.pi * r.frequencies_hz[0], rel=1e-6)  # R = mu K
+    assert set(r.names[:2]) == {"tower 1st fore-aft", "tower 1st side-side"}
+    k = r.names.index("tower 1st fore-aft")
+    assert r.frequencies_hz[k] == pytest.approx(0.95, rel=0.05)
+    assert r.damping_ratios[k] == pytest.approx(0.01 * np.pi * r.frequencies_hz[k], rel=1e-6)  # R = mu K
 
 
 def test_hub_kinematics(turbine):
@@ -122,7 +123,9 @@ def test_hub_kinematics(turbine):
 def test_reduced_components(turbine, rng, power_balance_error):
     from wecs_ocp.model.structure.reduced import modal_tower_component, rigid_rotor_inertia
     tower = modal_tower_component(turbine, turbine.tower_top_mass, turbine.tower_top_inertia, 24)
-    assert tower.meta["frequency_hz"] == pytest.approx(tower_modes(turbine, 24).frequencies_hz[0], rel=1e-9)
+    modes = tower_modes(turbine, 24)
+    assert tower.meta["frequency_hz"] == pytest.approx(modes.frequencies_hz[modes.names.index("tower 1st fore-aft")],
+                                                       rel=1e-9)
     s = blade_structure(turbine.blade)
     expected = turbine.hub.inertia + 3 * (np.sum(np.array([928, 560, 207]) * np.array([3.9, 11.7, 19.5]) ** 2)
                                           + np.sum(s.edge.rotary))

@@ -45,6 +45,7 @@ def turbine_summary(t: Turbine) -> dict[str, Any]:
             "section_length_m": tw.length, "section_mass_kg": tw.mass,
             "section_EI_nm2": tw.EI_fa, "section_rotary_inertia_kgm2": tw.rotary_inertia,
             "top_mass_kg": t.tower_top_mass, "top_inertia_kgm2": t.tower_top_inertia,
+            "top_roll_inertia_kgm2": t.tower_top_roll_inertia,
             "height_m": tw.height,
             "section_EI_fa_nm2": tw.EI_fa, "section_EI_ss_nm2": tw.EI_ss, "form": tw.form,
             "damping_ratio_fa": tw.damping_ratio_fa, "damping_ratio_ss": tw.damping_ratio_ss,

@@ -41,7 +41,8 @@ class TurbineParams:
 
 @dataclass(frozen=True, kw_only=True)
 class GeometryParams:
-    """Rotor and nacelle geometry (ElastoDyn's sign conventions); read, not yet modelled.
+    """Rotor and nacelle geometry (ElastoDyn's sign conventions): the rigid tower-top body's
+    (:attr:`Turbine.tower_top_inertia`); the assembled model leaves it out.
 
     precone : float (rad) PreCone; shaft_tilt : float (rad) ShftTilt; overhang : float (m)
     OverHang (negative upwind); tower_top_to_shaft : float (m) Twr2Shft; tower_base_height :
@@ -212,7 +213,8 @@ class HubParams:
 class NacelleParams:
     """mass : float (kg); tilt_inertia : float (kg m^2) about the tower-top bending axes.
 
-    Read, not yet modelled (None: not given): yaw_inertia (kg m^2) about the yaw axis (NacYIner);
+    Optional (None: not given), the rigid tower-top body's roll inertia only
+    (:attr:`Turbine.tower_top_roll_inertia`): yaw_inertia (kg m^2) about the yaw axis (NacYIner);
     cm_downwind, cm_vertical (m) of the nacelle's centre of mass from the yaw axis (NacCMxn, NacCMzn).
     """
 
@@ -557,11 +559,41 @@ class Turbine:
 
     @property
     def tower_top_inertia(self) -> float:
-        """Tilt inertia of the rigid tower-top body: nacelle plus the rigid rotor about a diameter (kg m^2).
+        """Tilt inertia of the rigid rotor-nacelle assembly about the lateral axis through the tower
+        top (kg m^2): the body a clamped tower's fore-aft bending carries (:meth:`_rigid_top_inertia`)."""
+        return float(self._rigid_top_inertia()[1, 1])
 
-        A rotor of B >= 3 equal blades has, about any diameter, half its polar inertia.
-        The rotor overhang (``geometry.overhang``) is read, not yet modelled: taken as zero here.
+    @property
+    def tower_top_roll_inertia(self) -> float:
+        """Roll inertia of the rigid rotor-nacelle assembly about the downwind axis through the tower
+        top (kg m^2), side-side bending's: it holds the rotor's polar inertia (:meth:`_rigid_top_inertia`)."""
+        return float(self._rigid_top_inertia()[0, 0])
+
+    def _rigid_top_inertia(self) -> np.ndarray:
+        """Inertia tensor (kg m^2) of nacelle, hub and blades as one rigid body about the tower top,
+        in the frame x downwind, y lateral, z up (ElastoDyn's geometry, as BModes takes a tower's top body).
+
+        The shaft axis is e = (cos tilt, 0, sin tilt), the apex at ``overhang`` e + ``tower_top_to_shaft`` z.
+        The hub is a point mass at the apex with its ``inertia`` about e and half of it about the
+        diameters. The blade sections are point masses along the coned axes, at a along e and rho
+        across it (a = r sin(precone), rho = r cos(precone)); B >= 3 equal blades sum over the azimuth
+        to B m ((|c|^2 + rho^2) 1 - c c^T - rho^2 / 2 (1 - e e^T)) per section, c the section's centre
+        on the axis. The nacelle's tilt inertia is the file's; its roll inertia is its yaw inertia less
+        m cm_downwind^2 plus m cm_vertical^2 (its own inertia taken equal about every axis through its
+        centre of mass, ElastoDyn giving only NacYIner) where the file gives those, else the tilt inertia.
         """
-        b = self.blade
-        polar = self.turbine.n_blades * float(np.sum(b.mass * b.section_radius**2))
-        return self.nacelle.tilt_inertia + 0.5 * polar
+        g, n, b = self.geometry, self.nacelle, self.blade
+        e = np.array([np.cos(g.shaft_tilt), 0.0, np.sin(g.shaft_tilt)])
+        apex = g.overhang * e + np.array([0.0, 0.0, g.tower_top_to_shaft])
+        eye, axial = np.eye(3), np.outer(e, e)
+
+        def point(mass: float, r: np.ndarray) -> np.ndarray:
+            return mass * (float(r @ r) * eye - np.outer(r, r))
+        rotor = self.hub.inertia * (axial + 0.5 * (eye - axial)) + point(self.hub.mass, apex)
+        for m, r in zip(b.mass, b.section_radius, strict=True):
+            c, rho = apex + r * np.sin(g.precone) * e, r * np.cos(g.precone)
+            rotor += self.turbine.n_blades * (point(m, c) + m * rho**2 * (eye - 0.5 * (eye - axial)))
+        roll = n.tilt_inertia
+        if n.yaw_inertia is not None and n.cm_downwind is not None and n.cm_vertical is not None:
+            roll = n.yaw_inertia - n.mass * n.cm_downwind**2 + n.mass * n.cm_vertical**2
+        return rotor + np.diag([roll, n.tilt_inertia, 0.0])

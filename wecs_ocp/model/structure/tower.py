@@ -176,17 +176,19 @@ def p_delta_gravity(turbine: Turbine) -> float:
 
 def tower_modes(turbine: Turbine, sections: int | None = None, top_mass: float | None = None,
                 top_inertia: float | None = None, top_inertia_ss: float | None = None) -> ModalResult:
-    """Clamped-base modes of the tower with a rigid top body (default: nacelle, hub and the
-    rotor as a rigid body, :attr:`Turbine.tower_top_mass` and :attr:`Turbine.tower_top_inertia`;
-    ``top_inertia_ss``: its side-side (roll) inertia where it differs from the fore-aft (tilt)
-    ``top_inertia``), with the P-delta stiffness of its weight where the turbine's environment
-    asks for it.
+    """Clamped-base modes of the tower with a rigid top body (default: the rotor-nacelle assembly
+    as one rigid body, :attr:`Turbine.tower_top_mass`, its tilt inertia
+    :attr:`Turbine.tower_top_inertia` and roll inertia :attr:`Turbine.tower_top_roll_inertia`;
+    given ``top_inertia`` without ``top_inertia_ss``, that inertia in both directions), with the
+    P-delta stiffness of its weight where the turbine's environment asks for it.
 
     Fore-aft and side-side are uncoupled (equal for axisymmetric sections, EI_fa = EI_ss, and a
     top body of equal tilt and roll inertia).
     """
-    s = tower_structure(turbine.tower, turbine.tower_top_mass if top_mass is None else top_mass,
-                        turbine.tower_top_inertia if top_inertia is None else top_inertia, sections,
+    if top_inertia is None:
+        top_inertia = turbine.tower_top_inertia
+        top_inertia_ss = turbine.tower_top_roll_inertia if top_inertia_ss is None else top_inertia_ss
+    s = tower_structure(turbine.tower, turbine.tower_top_mass if top_mass is None else top_mass, top_inertia, sections,
                         p_delta_g=p_delta_gravity(turbine), top_inertia_ss=top_inertia_ss)
     return _collect("tower", [("fore-aft", classical_matrices(s.fa), s.fa.x), ("side-side", classical_matrices(s.ss), s.ss.x)],
                     s.params.n_sections, 0.0)
