@@ -155,10 +155,24 @@ def check_aero_damping(out: Path) -> None:
     assert all(float(rows[m]["damping_ratio"]) > 0.02 for m in ("1st edge BW", "1st edge FW", "1st tower side-side"))
 
 
+def check_tower_side_side_budget(out: Path) -> None:
+    """The fast run (without the full model): the assumed modes with the deck's shapes lie above the exact beam
+    (Rayleigh's quotient bounds the first mode from above; the lumped beam converges from below), the static
+    moment and gravity lower each frequency, and the body's walk ends at the deck's assembly on the file's
+    sections."""
+    r = json.loads((out / "tower_side_side_budget.json").read_text())
+    assert "campbell" not in r
+    assert r["rna_body"]["mass"] == pytest.approx(load_turbine("nrel5mw").tower_top_mass, rel=1e-6)
+    for f in r["frequencies"].values():
+        assert f["b_fine_quadrature"] > f["a"] > f["a_file_sections"]
+        assert f["d"] < f["c"] < f["a"] and f["elastodyn_like"] < f["b_static_moment"] < f["b"]
+        assert f["bodies"][-1][1] == f["a_file_sections"]
+
+
 CHECKS = {"aero_damping": check_aero_damping, "structural_convergence": check_structural_convergence, "campbell": check_campbell,
           "modal_analysis": check_modal_analysis, "pi_loop_margins": check_pi_loop_margins,
           "mpc_closed_loop": check_mpc_closed_loop, "mpc_tuning": check_mpc_tuning,
-          "dynamic_stall_loop": check_dynamic_stall_loop}
+          "dynamic_stall_loop": check_dynamic_stall_loop, "tower_side_side_budget": check_tower_side_side_budget}
 
 
 @pytest.mark.parametrize("path", STUDIES, ids=[p.stem for p in STUDIES])
