@@ -276,19 +276,18 @@ def with_drivetrain(M: np.ndarray, K: np.ndarray, rotor_inertia: float, stiffnes
     return M2, K2
 
 
-def parked_campbell(generator: str, stiffening: float = 1.0) -> dict[str, float]:
+def parked_campbell(generator: str, blades: float = 1.0, shaft: float = 1.0) -> dict[str, float]:
     """The full parked model's 1st tower frequencies (Hz), as tests/linear/test_campbell_nrel5mw.py computes them
-    (gravity off, principal axes turning with the twist); ``stiffening`` multiplies the blades' EI_flap and
-    EI_edge and the shaft's torsional stiffness (a rotor rigid at the tower's frequencies: the blades' 1st
-    edge and the drivetrain torsion 10 times higher at 100)."""
+    (gravity off, principal axes turning with the twist); ``blades`` multiplies the blades' EI_flap and EI_edge,
+    ``shaft`` the shaft's torsional stiffness (at :data:`STIFFENING` a rotor rigid at the tower's frequencies:
+    the blades' 1st edge and the drivetrain torsion 10 times higher)."""
     from wecs_ocp.linear.campbell import campbell_rotor_speed
     from wecs_ocp.model.turbine import build_model
     from wecs_ocp.parameters import with_changes
 
     t = with_changes(load_turbine("nrel5mw"), environment={"gravity": False})
-    if stiffening != 1.0:
-        t = with_changes(t, blade={"EI_flap": stiffening * t.blade.EI_flap, "EI_edge": stiffening * t.blade.EI_edge},
-                         drivetrain={"torsional_stiffness": stiffening * t.drivetrain.torsional_stiffness})
+    t = with_changes(t, blade={"EI_flap": blades * t.blade.EI_flap, "EI_edge": blades * t.blade.EI_edge},
+                     drivetrain={"torsional_stiffness": shaft * t.drivetrain.torsional_stiffness})
     model = build_model(t, "dq")
     modes = {m.name: m.frequency_hz for m in campbell_rotor_speed(model, [0.0], generator=generator,
                                                                     max_frequency_hz=3.0).points[0].modes}
@@ -383,7 +382,13 @@ def budget(deck_folder: Path, sections: int, campbell: bool) -> dict:
     out["candidates_ss"] = candidates(turbine, rigid, rna, ed, sections, g)
     if campbell:
         out["campbell"] = {gen: parked_campbell(gen) for gen in ("held", "free")}
-        out["campbell"]["held_rotor_stiffened_100"] = parked_campbell("held", STIFFENING)
+        out["campbell"]["held_blades_stiffened"] = parked_campbell("held", blades=STIFFENING)
+        out["campbell"]["held_rotor_stiffened"] = parked_campbell("held", blades=STIFFENING, shaft=STIFFENING)
+        c = out["campbell"]
+        out["candidates_ss"]["full_model_blades_flexibility"] = {
+            "value": STIFFENING, "effect_pct": pct(c["held"]["ss"], c["held_blades_stiffened"]["ss"])}
+        out["candidates_ss"]["full_model_shaft_flexibility"] = {
+            "value": STIFFENING, "effect_pct": pct(c["held_blades_stiffened"]["ss"], c["held_rotor_stiffened"]["ss"])}
     out["frequencies"] = f
     out["walk"] = walk(out)
     return out
@@ -436,7 +441,7 @@ def report(out: dict) -> str:
                        ("elastodyn_like", "(b) + static moment + gravity (ElastoDyn-like)")):
         lines.append(f"{label:58s} {f['fa'][key]:9.4f} {f['ss'][key]:9.4f}")
     for gen, v in out.get("campbell", {}).items():
-        label = f"full model, parked, generator {gen}".replace("_rotor_stiffened_100", f", rotor stiffened x{STIFFENING:g}")
+        label = f"full model, parked, generator {gen}".replace("_", ", ", 1).replace("_stiffened", f" stiffened x{STIFFENING:g}")
         lines.append(f"{label:58s} {v['fa']:9.4f} {v['ss']:9.4f}")
     lines.append(f"{'Jonkman 2009 Table 9-1 (FAST)':58s} {TABLE_9_1['fa']:9.4f} {TABLE_9_1['ss']:9.4f}")
     lines.append("")
@@ -445,7 +450,7 @@ def report(out: dict) -> str:
         lines.append(f"{name:58s} {ffa:8.4f} {'' if efa is None else f'{efa:+6.2f}':>6s} {fss:8.4f} "
                      f"{'' if ess is None else f'{ess:+6.2f}':>6s}")
     lines.append("")
-    lines.append("candidates of the side-side residual, on (d):")
+    lines.append("candidates of the side-side residual, on (d) (full_model_*: in the full model, held, the stiffening factor):")
     for name, c in out["candidates_ss"].items():
         lines.append(f"  {name:28s} {c['value']:11.4g}  {c['effect_pct']:+6.2f} %")
     return "\n".join(lines)
