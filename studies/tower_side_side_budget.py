@@ -255,7 +255,7 @@ def assumed_mode_frequency(shapes: Shapes, stations: dict[str, np.ndarray], body
     mu = np.interp(shapes.z, z, stations["mass_per_length"])
     EI = np.interp(shapes.z, z, stations["EI_fa" if d == "fa" else "EI_ss"])
     sub = shapes._replace(phi=shapes.phi[:modes], dphi=shapes.dphi[:modes], ddphi=shapes.ddphi[:modes],
-                  tip=shapes.tip[:modes], tip_slope=shapes.tip_slope[:modes])
+                          tip=shapes.tip[:modes], tip_slope=shapes.tip_slope[:modes])
     return first_frequency(*assumed_mode_matrices(sub, mu, EI, body, d, **terms))
 
 
@@ -350,7 +350,9 @@ def pct(new: float, old: float) -> float:
 
 
 def budget(deck_folder: Path, sections: int, campbell: bool) -> dict:
-    """The study's figures (module docstring): frequencies in Hz, effects in %."""
+    """The study's figures (module docstring): frequencies in Hz, effects in %. With ``campbell`` the candidates
+    also hold the full model's (generator held) blades' flexibility (its frequency against the blades a
+    :data:`STIFFENING` times stiffer) and its shaft's (the blades stiffened, against the shaft stiffened too)."""
     deck = read_deck(deck_folder / "NREL-5MW.fst")
     ed, tw = deck.values["ElastoDyn"], deck.values["ElastoDynTower"]
     g = deck.values["Fst"]["Gravity"]
