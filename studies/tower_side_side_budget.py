@@ -8,15 +8,16 @@ tests/linear/test_campbell_nrel5mw.py calls it) to an ElastoDyn-like model of th
 time, each term a frequency ratio measured here:
 
 1. the rotor's flexibility: the full model against its own tower carrying the rotor as the rigid body the
-   full model's couplings give it (the hub's transformers: a blade's edgewise root force reaches the tower
-   top's side-side force with cos psi_b, so the blades carry sum cos^2 psi_b = B / 2 of their mass
-   laterally; the nacelle's ``tilt_inertia`` on both axes; the blades' polar inertia in roll, half of it
-   in tilt; no hub roll inertia, overhang or shaft height: wecs_ocp/model/structure/hub.py);
+   full model's couplings give it (``build_model``'s tower top: the nacelle with its centre of mass above the
+   top, the hub and the blades at the apex height; the blades' whole mass in both directions, sideways
+   sum cos^2 psi_b = B / 2 of it through the hub's edgewise transformer and the span's B / 2 on the tower's
+   top node; the nacelle's roll inertia; the blades' polar inertia in roll, half of it in tilt; no hub
+   inertia about the diameters, no overhang offset: wecs_ocp/model/structure/hub.py), its centre of mass's
+   static moment included;
 2. that body turned, one part at a time, into the deck's rigid rotor-nacelle assembly (:func:`rna_body`,
    the body of tests/io/test_pybmodes_reference.py's ``rigid_rna_body``, there from pyBmodes' reader,
-   here from openfast-io's through :func:`wecs_ocp.io.deck.read_deck`): the blades' lateral mass along
-   their span, the rotor's mass at the apex (overhang, shaft height), the hub's inertia, the nacelle's roll
-   inertia, the rest (precone, shaft tilt);
+   here from openfast-io's through :func:`wecs_ocp.io.deck.read_deck`): the overhang's downwind offset, the
+   hub's inertia, the rest (precone, shaft tilt);
 3. the mesh: the file's 10 sections against ``--sections`` (the exact beam, (a));
 4. FAST's tower: the assumed-mode (Rayleigh-Ritz) model with the deck's polynomial shapes, (b);
 5. the static moment m h of the assembly's centre of mass h above the tower top, on (b) (on the exact
@@ -46,8 +47,8 @@ shape coefficients are read from the ElastoDyn tower file of ``--deck`` (the tur
 them: the importer's coverage lists them as ElastoDyn's mode shapes, not model data).
 
 The exact beam is ``tower_structure`` (the turbine file's stations, the file's 10 or ``--sections``
-sections) with the body as its top node's mass and inertia; the static moment and the body's weight term
-are added to its top node's translation-rotation entries of M and K.
+sections) with the body as its top node's mass and inertia and, where a step has them, its static moment
+and its weight's overturning (``top_static_moment``, ``weight_static_moment``).
 
 Writes tower_side_side_budget.json into --out (default studies/out/); --json prints it.
 
@@ -161,13 +162,10 @@ def beam_matrices(turbine, body: Body, d: str, sections: int | None, *, static_m
     """M, K of the tower's lumped beam in direction ``d`` carrying ``body`` at its top node; ``static_moment``
     adds m h between the top's translation and rotation; ``gravity`` (m/s^2) the P-delta of the tower's and the
     body's weight (``tower_structure``'s ``p_delta_g``) and the body's weight at h (-m g h on the top's rotation)."""
-    s = tower_structure(turbine.tower, body.mass(d), body.tilt, sections, top_inertia_ss=body.roll, p_delta_g=gravity)
+    moment = body.mass(d) * body.cm_height
+    s = tower_structure(turbine.tower, body.mass(d), body.tilt, sections, top_inertia_ss=body.roll, p_delta_g=gravity,
+                        top_static_moment=moment if static_moment else 0.0, weight_static_moment=moment)
     M, K, _ = classical_matrices(s.fa if d == "fa" else s.ss)
-    w, th = M.shape[0] - 2, M.shape[0] - 1   # the top node's translation and rotation (w_1, theta_1, ..., w_n, theta_n)
-    if static_moment:
-        M[w, th] = M[th, w] = body.mass(d) * body.cm_height
-    if gravity:
-        K[th, th] -= body.mass(d) * gravity * body.cm_height
     return M, K
 
 
@@ -296,25 +294,22 @@ def parked_campbell(generator: str, blades: float = 1.0, shaft: float = 1.0) -> 
 
 def bodies(turbine, deck: dict[str, float], ed: dict) -> list[tuple[str, Body]]:
     """The tower-top bodies from the full model's rigid equivalent (module docstring, 1) to the deck's rigid
-    assembly, one part at a time (2)."""
-    b, B = turbine.blade, turbine.turbine.n_blades
+    assembly, one part at a time (2), each with its centre of mass's height."""
+    b, B, h, nac = turbine.blade, turbine.turbine.n_blades, turbine.apex_height, turbine.nacelle
     polar = B * float(np.sum(b.mass * b.section_radius**2))
-    nacelle_hub = turbine.nacelle.mass + turbine.hub.mass
     rotor = turbine.hub.mass + B * b.total_mass
-    body = Body(mass_fa=nacelle_hub + B * b.total_mass, mass_ss=nacelle_hub + 0.5 * B * b.total_mass,
-                tilt=turbine.nacelle.tilt_inertia + 0.5 * polar, roll=turbine.nacelle.tilt_inertia + polar)
+    mass = nac.mass + rotor
+    body = Body(mass_fa=mass, mass_ss=mass, tilt=nac.tilt_inertia + 0.5 * polar + rotor * h**2,
+                roll=turbine.nacelle_roll_inertia + polar + rotor * h**2,
+                cm_height=(nac.mass * nac.cm_vertical + rotor * h) / mass)
     out = [("the full model's rigid equivalent", body)]
-    body = body._replace(mass_ss=body.mass_fa)
-    out.append(("+ the blades' lateral mass along their span", body))
-    body = body._replace(tilt=body.tilt + rotor * (deck["apex_x"] ** 2 + deck["apex_z"] ** 2),
-                         roll=body.roll + rotor * deck["apex_z"] ** 2)
-    out.append(("+ the rotor's mass at the apex (overhang, shaft height)", body))
+    body = body._replace(tilt=body.tilt + rotor * deck["apex_x"] ** 2)
+    out.append(("+ the overhang's downwind offset (tilt)", body))
     body = body._replace(tilt=body.tilt + 0.5 * ed["HubIner"], roll=body.roll + ed["HubIner"])
     out.append(("+ the hub's inertia (HubIner)", body))
-    body = body._replace(roll=body.roll + deck["roll_nacelle"] - turbine.nacelle.tilt_inertia)
-    out.append(("+ the nacelle's roll inertia (not its tilt inertia)", body))
     out.append(("+ the rest: the deck's assembly (precone, shaft tilt)",
-                Body(mass_fa=deck["mass"], mass_ss=deck["mass"], tilt=deck["tilt"], roll=deck["roll"])))
+                Body(mass_fa=deck["mass"], mass_ss=deck["mass"], tilt=deck["tilt"], roll=deck["roll"],
+                     cm_height=deck["cm_z"])))
     return out
 
 
@@ -379,7 +374,8 @@ def budget(deck_folder: Path, sections: int, campbell: bool) -> dict:
              "a_p_delta": beam_frequency(turbine, rigid._replace(cm_height=0.0), d, sections, gravity=g),
              "b_static_moment": assumed_mode_frequency(shapes[d], stations, rigid, d, static_moment=True),
              "elastodyn_like": assumed_mode_frequency(shapes[d], stations, rigid, d, static_moment=True, gravity=g)}
-        r["bodies"] = [(name, beam_frequency(turbine, body, d, file_sections)) for name, body in bodies(turbine, rna, ed)]
+        r["bodies"] = [(name, beam_frequency(turbine, body, d, file_sections, static_moment=True))
+                       for name, body in bodies(turbine, rna, ed)]
         f[d] = r
     out["candidates_ss"] = candidates(turbine, rigid, rna, ed, sections, g)
     if campbell:
@@ -408,9 +404,8 @@ def walk(out: dict) -> dict[str, list]:
         if held is not None:
             steps.append(("full model, parked, generator held", held))
         steps += r["bodies"]
-        steps += [(f"the exact beam on {out['sections']} sections (a)", r["a"]),
-                  ("the deck's assumed modes (b)", r["b"]),
-                  ("+ the static moment m h", r["b_static_moment"]),
+        steps += [(f"the exact beam on {out['sections']} sections (c)", r["c"]),
+                  ("the deck's assumed modes (b) + the static moment", r["b_static_moment"]),
                   ("+ gravity (P-delta, the body's weight at h)", r["elastodyn_like"])]
         rows = [(name, fr, None if k == 0 else pct(fr, steps[k - 1][1])) for k, (name, fr) in enumerate(steps)]
         predicted = r["elastodyn_like"]

@@ -1,19 +1,24 @@
 """The parked NREL 5 MW's modes against Jonkman et al. 2009 (NREL/TP-500-38060), Table 9-1 (FAST).
 
-Table 9-1 (Hz): 1st tower fore-aft 0.3240, side-side 0.3120; drivetrain torsion 0.6205; 1st blade
-collective flap 0.6993, asymmetric flap (yaw, pitch) 0.6664 / 0.6675, asymmetric edge (pitch, yaw)
-1.0793 / 1.0898. FAST's drivetrain torsion is the rotor with its flexible blades on the shaft spring
-against the generator inertia; here it is the generator held (the rotor with its flexible blades on
-the shaft spring: the collective edge mode carries it) and, free, the free-free torsion.
+Table 9-1 (Hz): 1st tower fore-aft 0.3240, side-side 0.3120, 2nd 2.9003, 2.9361; drivetrain torsion
+0.6205; 1st blade collective flap 0.6993, asymmetric flap (yaw, pitch) 0.6664 / 0.6675, asymmetric
+edge (pitch, yaw) 1.0793 / 1.0898. Table 9-1 was computed "for a stationary rotor with a locked
+generator (RotSpeed = 0, GenDOF = False)" (J. Jonkman, NREL forum, "Full-System natural
+frequencies", forums.nrel.gov/t/full-system-natural-frequencies/1462): the reference case is the
+generator held. FAST's drivetrain torsion is then the rotor with its flexible blades on the shaft
+spring, here the mode the collective edge carries; free, the model's drivetrain mode is the
+free-free torsion.
 
 The model's degrees of freedom differ from FAST's: no yaw or tower torsion (the asymmetric modes
-couple only to the tower's bending), blades rigid in torsion as ElastoDyn's, no shaft bending,
-and no precone, tilt or overhang; the rotor is parked at 0.01 m/s (the BEM needs an inflow).
-Measured (generator free, principal axes turning with the structural twist): tower FA 0.3283, SS
-0.3441; flap collective 0.6812, cyclic 0.6520, 0.6597; edge cyclic 1.0729, 1.0878; drivetrain
-(free-free) 1.6626. Held: the collective edge with the shaft 0.6106, tower SS 0.3356. Parked, a
-cyclic pair's whirl label (BW or FW) is not defined (standing modes), so the pairs are compared by
-frequency.
+couple only to the tower's bending), blades rigid in torsion as ElastoDyn's, no shaft bending, an
+exact beam for the tower where FAST takes two assumed shapes per direction, and no precone or
+shaft tilt in the dynamics (the apex height does enter: the hub sits on a lever above the tower
+top, and the nacelle's centre of mass above it); the rotor is parked at 0.01 m/s (the BEM needs an
+inflow), gravity off. Measured, held (principal axes turning with the structural twist): tower
+0.3180 / 0.3154 (1st fore-aft / side-side), 2.8482 / 2.9701 (2nd); flap collective 0.6883,
+cyclic 0.6539, 0.6597; edge cyclic 1.0729, 1.0872; the collective edge with the shaft 0.6100.
+Free: tower 0.3180 / 0.3224, drivetrain (free-free) 1.6651. Parked, a cyclic pair's whirl label
+(BW or FW) is not defined (standing modes), so the pairs are compared by frequency.
 """
 from __future__ import annotations
 
@@ -25,7 +30,8 @@ from wecs_ocp.linear.campbell import campbell_rotor_speed
 from wecs_ocp.model.turbine import build_model
 from wecs_ocp.parameters import load_turbine, with_changes
 
-TABLE_9_1 = {"1st tower fore-aft": 0.3240, "1st flap collective": 0.6993}
+TABLE_9_1 = {"1st tower fore-aft": 0.3240, "1st tower side-side": 0.3120, "2nd tower fore-aft": 2.9003,
+             "2nd tower side-side": 2.9361, "1st flap collective": 0.6993}
 ASYMMETRIC = {"flap": (0.6664, 0.6675), "edge": (1.0793, 1.0898)}
 
 
@@ -53,15 +59,15 @@ def held(model):
 
 
 @pytest.mark.parametrize("name", list(TABLE_9_1))
-def test_symmetric_modes_within_3_percent(free, name):
-    assert free[name] == pytest.approx(TABLE_9_1[name], rel=0.03)
+def test_symmetric_modes_within_3_percent(held, name):
+    assert held[name] == pytest.approx(TABLE_9_1[name], rel=0.03)
 
 
 @pytest.mark.parametrize("family", list(ASYMMETRIC))
-def test_asymmetric_pairs_within_3_percent(free, family):
+def test_asymmetric_pairs_within_3_percent(held, family):
     """Jonkman's yaw/pitch pair is the model's BW/FW pair (no yaw: the pair is not split the same way),
     compared in frequency order."""
-    pair = sorted(f for name, f in free.items() if name.endswith((f"{family} BW", f"{family} FW")))[:2]
+    pair = sorted(f for name, f in held.items() if name.endswith((f"{family} BW", f"{family} FW")))[:2]
     for got, ref in zip(pair, ASYMMETRIC[family], strict=True):
         assert got == pytest.approx(ref, rel=0.03)
 
@@ -85,12 +91,39 @@ def test_drivetrain_torsion_free_free(model, free, held):
     assert held["1st edge collective"] < free["1st drivetrain torsion"] < two_mass
 
 
-@pytest.mark.xfail(strict=True, reason="tower side-side measured 0.3442 Hz (free), 0.3357 Hz (held) against "
-                   "0.3120 Hz: FAST's assumed tower shapes split fore-aft from side-side by about 2 %, the "
-                   "model has no static moment of the rotor-nacelle mass above the tower top; about 3.5 % "
-                   "unexplained (docs/nrel5mw.md)")
-def test_tower_side_side_within_3_percent(free):
-    assert free["1st tower side-side"] == pytest.approx(0.3120, rel=0.03)
+def test_the_free_generator_raises_the_side_side_mode(free, held):
+    """Free, the rotor turns freely against the generator's small inertia, so it takes less of the tower
+    top's roll: the side-side mode above the held one (measured 0.3224 against 0.3154 Hz, +2.2 %), the
+    fore-aft mode the same."""
+    assert free["1st tower side-side"] > 1.01 * held["1st tower side-side"]
+    assert free["1st tower fore-aft"] == pytest.approx(held["1st tower fore-aft"], rel=1e-3)
+
+
+def test_a_stiff_rotor_carries_the_tower_top_as_one_rigid_body(model):
+    """With the blades and the shaft a hundred times stiffer (generator held), the full model's tower modes are
+    those of the tower carrying the rotor-nacelle assembly as one rigid body, summed here by hand: the nacelle
+    (its tilt and roll inertias about the top, its centre of mass cm_vertical above it) and the hub and blades at
+    the apex height h (their mass m_r, the blades' polar inertia J_p in roll and J_p / 2 in tilt, m_r h^2 in
+    both), the body's static moment coupling the top's translation and rotation. The hub's lever, the tower's
+    top block and the blades' mass along their span sideways are all in that; measured 0.3205 / 0.3177 Hz in
+    both to 1e-4."""
+    from wecs_ocp.model.structure.beam import classical_matrices
+    from wecs_ocp.model.structure.tower import tower_structure
+
+    t = model.turbine
+    stiff = with_changes(t, blade={"EI_flap": 100 * t.blade.EI_flap, "EI_edge": 100 * t.blade.EI_edge},
+                         drivetrain={"torsional_stiffness": 100 * t.drivetrain.torsional_stiffness})
+    got = modes(build_model(stiff, "dq"), "held")
+    b, nac, h = t.blade, t.nacelle, t.apex_height
+    polar = t.turbine.n_blades * float(np.sum(b.mass * b.section_radius**2))
+    rotor = t.hub.mass + t.turbine.n_blades * b.total_mass
+    s = tower_structure(t.tower, nac.mass + rotor, nac.tilt_inertia + 0.5 * polar + rotor * h**2,
+                        top_inertia_ss=t.nacelle_roll_inertia + polar + rotor * h**2,
+                        top_static_moment=nac.mass * nac.cm_vertical + rotor * h)
+    for mesh, name in ((s.fa, "1st tower fore-aft"), (s.ss, "1st tower side-side")):
+        M, K, _ = classical_matrices(mesh)
+        rigid = np.sqrt(np.min(np.linalg.eigvals(np.linalg.solve(M, K)).real)) / (2 * np.pi)
+        assert got[name] == pytest.approx(rigid, rel=1e-3), name
 
 
 def test_generator_option_needs_a_variable_speed_turbine(turbine):

@@ -6,6 +6,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
+from wecs_ocp.errors import ParameterError
 from wecs_ocp.model.structure.beam import classical_matrices, rod_classical_matrices
 from wecs_ocp.model.structure.blade import blade_component, blade_modes, blade_structure, refine_blade
 from wecs_ocp.model.structure.hub import hub_component
@@ -51,6 +52,25 @@ def test_tower_and_hub_power_balance(turbine, rng, power_balance_error):
     assert power_balance_error(hub, rng) < 1e-9
 
 
+def test_tower_top_body_offset_and_hub_lever_keep_the_power_balance(turbine, rng, power_balance_error):
+    """A top body with its centre of mass 2 m above the top (the static moment in the mass matrix), the
+    overturning of a weight above it (P-delta) and the hub on a 2.4 m lever: stored energy, port power and
+    dissipation still balance."""
+    m, J = turbine.tower_top_mass, turbine.tower_top_inertia
+    tower = tower_component(tower_structure(turbine.tower, m, J, 5, p_delta_g=9.81, top_static_moment=2.0 * m,
+                                            weight_static_moment=2.5 * m))
+    assert power_balance_error(tower, rng) < 1e-9
+    lever = with_changes(turbine, blade={"hub_radius": 1.2}, geometry={"tower_top_to_shaft": 2.4})
+    hub = hub_component(lever)
+    assert power_balance_error(hub, rng) < 1e-9
+
+
+def test_a_centre_of_mass_the_inertia_cannot_hold_is_refused(turbine):
+    m = turbine.tower_top_mass
+    with pytest.raises(ParameterError, match="needs m J > s"):
+        tower_structure(turbine.tower, m, 0.5 * m * 2.0**2, 5, top_static_moment=2.0 * m)
+
+
 def test_component_matches_classical_modes(turbine):
     """The bond-graph states (velocities, deformations) and the nodal matrices are one model:
     the component's state matrix has exactly the eigenvalues of the clamped nodal matrices."""
@@ -72,6 +92,24 @@ def test_component_matches_classical_modes(turbine):
     assert len(reference) == len(eig)
     for lam in reference:
         assert np.min(np.abs(eig - lam)) < 1e-6 * max(abs(lam), 1.0)
+
+
+def test_tower_component_with_an_offset_body_matches_its_nodal_matrices(turbine):
+    """The tower's ODE (the top node's 2 x 2 mass block solved in closed form, the weight's overturning on
+    its rotation) and the nodal matrices with the static moment: the same eigenvalues."""
+    m, J = turbine.tower_top_mass, turbine.tower_top_inertia
+    s = tower_structure(turbine.tower, m, J, 6, p_delta_g=9.81, top_static_moment=1.5 * m, weight_static_moment=2.0 * m)
+    comp = tower_component(s)
+    x = ca.SX.sym("x", comp.x.shape[0])
+    u = np.zeros(comp.u.shape[0])
+    A = np.array(ca.Function("A", [x], [ca.jacobian(comp.function(x, ca.DM(), u)[0], x)])(np.zeros(comp.x.shape[0])))
+    eig = np.linalg.eigvals(A)
+    for mesh in (s.fa, s.ss):
+        M, K, D = classical_matrices(mesh)
+        n = M.shape[0]
+        Minv = np.linalg.inv(M)
+        for lam in np.linalg.eigvals(np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ D]])):
+            assert np.min(np.abs(eig - lam)) < 1e-6 * max(abs(lam), 1.0)
 
 
 def test_masses(turbine):

@@ -73,7 +73,7 @@ from .structure.blade import blade_component, blade_structure, refine_blade
 from .structure.hub import hub_component
 from .structure.modal_rotor import flap_carried_mass, modal_rotor_component
 from .structure.reduced import modal_tower_component
-from .structure.tower import p_delta_gravity, tower_component, tower_structure
+from .structure.tower import TowerStructure, p_delta_gravity, tower_component, tower_structure
 
 
 @dataclass(frozen=True)
@@ -471,9 +471,7 @@ def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = 
     g = turbine.environment.g if turbine.environment.gravity else 0.0
     comps += [blade_component(structure, f"blade{b}", blade=b, gravity=g) for b in range(1, B + 1)]
     comps.append(hub_component(turbine))
-    top_mass = turbine.nacelle.mass + turbine.hub.mass
-    comps.append(tower_component(tower_structure(turbine.tower, top_mass, turbine.nacelle.tilt_inertia, sections,
-                                                 p_delta_g=p_delta_gravity(turbine), carried_mass=B * blade.total_mass)))
+    comps.append(tower_component(_full_tower(turbine, blade, sections)))
     rotor_name, owner = "hub", "blade{b}.s{i}"
     for b in range(1, B + 1):
         bonds += [Bond(f"hub.b{b}_{k}_{e}", f"blade{b}.root_{k}_{e}") for k in ("flap", "edge")
@@ -530,6 +528,29 @@ POWERTRAINS = {("staged", "induction"): "the staged gearbox, the induction gener
 PITCH_KINDS = ("dc-motor", "second-order", "ideal")
 #: The pitch kinds whose drive is kinematic (no motor, pitch-angle references; the blade's torque does not move it).
 KINEMATIC_PITCH_KINDS = ("second-order", "ideal")
+
+
+def _full_tower(turbine: Turbine, blade: BladeParams, sections: int | None) -> TowerStructure:
+    """The tower of the section-by-section presets with its top body.
+
+    The body: the nacelle, its centre of mass ``cm_vertical`` above the top (its tilt inertia about
+    the top, :attr:`Turbine.nacelle_roll_inertia` sideways), and the hub's mass at the apex,
+    :attr:`Turbine.apex_height` h above the top, where the hub component puts the blade roots. The
+    blades' mass and inertia reach the top through the hub, except sideways along their span: the
+    blade beams move in flap and edge only, so a blade at azimuth psi follows the top's sideways
+    motion along its span (v sin psi) rigidly, outside the hub's edgewise transformer (v cos psi).
+    Its inertia, m_b sum(sin^2 psi_b) = B m_b / 2 for B >= 3 (independent of the azimuth; the azimuth
+    mean for fewer blades), goes on the side-side top node at the apex. With P-delta the weight of
+    everything above the top (the nacelle at cm_vertical, hub and blades at h) overturns it as it turns.
+    """
+    B, h, nac = turbine.turbine.n_blades, turbine.apex_height, turbine.nacelle
+    hub, span, rotor = turbine.hub.mass, 0.5 * B * blade.total_mass, turbine.hub.mass + B * blade.total_mass
+    nacelle_moment = nac.mass * (nac.cm_vertical or 0.0)
+    return tower_structure(turbine.tower, nac.mass + hub, nac.tilt_inertia + hub * h**2, sections,
+                           p_delta_g=p_delta_gravity(turbine), carried_mass=B * blade.total_mass,
+                           top_mass_ss=nac.mass + hub + span, top_inertia_ss=turbine.nacelle_roll_inertia + (hub + span) * h**2,
+                           top_static_moment=nacelle_moment + hub * h, top_static_moment_ss=nacelle_moment + (hub + span) * h,
+                           weight_static_moment=nacelle_moment + rotor * h)
 
 
 def check_buildable(turbine: Turbine, preset: str, pitch_input: str = "angle") -> None:

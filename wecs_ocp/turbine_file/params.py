@@ -558,6 +558,24 @@ class Turbine:
         return self.nacelle.mass + self.hub.mass + self.turbine.n_blades * self.blade.total_mass
 
     @property
+    def apex_height(self) -> float:
+        """Height of the rotor apex above the tower top (m): ``tower_top_to_shaft`` plus the overhang
+        along the tilted shaft, ``overhang`` sin(``shaft_tilt``) (ElastoDyn's geometry)."""
+        g = self.geometry
+        return g.tower_top_to_shaft + g.overhang * float(np.sin(g.shaft_tilt))
+
+    @property
+    def nacelle_roll_inertia(self) -> float:
+        """The nacelle's inertia about the downwind axis through the tower top (kg m^2): its yaw
+        inertia less m cm_downwind^2 plus m cm_vertical^2 (its own inertia taken equal about every
+        axis through its centre of mass, ElastoDyn giving only NacYIner) where the file gives them,
+        else its tilt inertia."""
+        n = self.nacelle
+        if n.yaw_inertia is None or n.cm_downwind is None or n.cm_vertical is None:
+            return n.tilt_inertia
+        return n.yaw_inertia - n.mass * n.cm_downwind**2 + n.mass * n.cm_vertical**2
+
+    @property
     def tower_top_inertia(self) -> float:
         """Tilt inertia of the rigid rotor-nacelle assembly about the lateral axis through the tower
         top (kg m^2): the body a clamped tower's fore-aft bending carries (:meth:`_rigid_top_inertia`)."""
@@ -578,9 +596,8 @@ class Turbine:
         diameters. The blade sections are point masses along the coned axes, at a along e and rho
         across it (a = r sin(precone), rho = r cos(precone)); B >= 3 equal blades sum over the azimuth
         to B m ((|c|^2 + rho^2) 1 - c c^T - rho^2 / 2 (1 - e e^T)) per section, c the section's centre
-        on the axis. The nacelle's tilt inertia is the file's; its roll inertia is its yaw inertia less
-        m cm_downwind^2 plus m cm_vertical^2 (its own inertia taken equal about every axis through its
-        centre of mass, ElastoDyn giving only NacYIner) where the file gives those, else the tilt inertia.
+        on the axis. The nacelle's tilt inertia is the file's, its roll inertia
+        :attr:`nacelle_roll_inertia`.
         """
         g, n, b = self.geometry, self.nacelle, self.blade
         e = np.array([np.cos(g.shaft_tilt), 0.0, np.sin(g.shaft_tilt)])
@@ -593,7 +610,4 @@ class Turbine:
         for m, r in zip(b.mass, b.section_radius, strict=True):
             c, rho = apex + r * np.sin(g.precone) * e, r * np.cos(g.precone)
             rotor += self.turbine.n_blades * (point(m, c) + m * rho**2 * (eye - 0.5 * (eye - axial)))
-        roll = n.tilt_inertia
-        if n.yaw_inertia is not None and n.cm_downwind is not None and n.cm_vertical is not None:
-            roll = n.yaw_inertia - n.mass * n.cm_downwind**2 + n.mass * n.cm_vertical**2
-        return rotor + np.diag([roll, n.tilt_inertia, 0.0])
+        return rotor + np.diag([self.nacelle_roll_inertia, n.tilt_inertia, 0.0])

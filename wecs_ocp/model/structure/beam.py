@@ -52,6 +52,12 @@ class BeamMesh:
     proportional damping of element e; r0 : (m) radius of the root from the spin axis;
     tension : (N) constant axial tension of element e (negative in compression: the weight a
     tower carries), whose geometric stiffness is part of K; None: no constant axial load.
+    tip_static_moment : (kg m) m h of a tip body whose centre of mass lies h beyond the last node
+    along the direction its rotation moves it (a nacelle above a tower top): the off-diagonal
+    entry of the last node's 2x2 mass block [[m, m h], [m h, J]] (J the body's inertia about the
+    node, in ``rotary``). tip_rotational_stiffness : (N m/rad) a constant stiffness on the last
+    node's rotation (negative: the overturning moment -g m h of a weight h above the node as the
+    node turns).
     """
 
     x: np.ndarray
@@ -61,6 +67,8 @@ class BeamMesh:
     mu: np.ndarray
     r0: float = 0.0
     tension: np.ndarray | None = None
+    tip_static_moment: float = 0.0
+    tip_rotational_stiffness: float = 0.0
 
     @property
     def n(self) -> int:
@@ -184,6 +192,17 @@ def beam_mesh(h: np.ndarray, EI: np.ndarray, mass: np.ndarray, rotary: np.ndarra
     return BeamMesh(x=x, mass=m, rotary=j, EI=ei, mu=_length_weighted(h, mu, tip), r0=float(r0))
 
 
+def with_tip_body_offset(mesh: BeamMesh, static_moment: float, rotational_stiffness: float = 0.0) -> BeamMesh:
+    """``mesh`` with its tip body's static moment (kg m) and the tip's constant rotational stiffness
+    (N m/rad; see :class:`BeamMesh`), refused where the tip block [[m, s], [s, J]] is not positive
+    definite (a centre of mass offset the body's inertia about the node cannot hold: J < s^2 / m)."""
+    m, J = float(mesh.mass[-1]), float(mesh.rotary[-1])
+    if not (np.isfinite(static_moment) and m * J > static_moment**2):
+        raise ParameterError(f"tip body: static moment {static_moment:.6g} kg m needs m J > s^2 (mass {m:.6g} kg, "
+                             f"inertia {J:.6g} kg m^2 about the node, which holds m h^2 of the offset h = s / m)")
+    return replace(mesh, tip_static_moment=float(static_moment), tip_rotational_stiffness=float(rotational_stiffness))
+
+
 def rod_mesh(h: np.ndarray, GJ: np.ndarray, inertia: np.ndarray, mu: np.ndarray) -> RodMesh:
     """Cell-centred torsion rod (paper eqs. 14, 17) from section data (arrays (S,), SI)."""
     h, GJ, inertia, mu = (np.asarray(a, dtype=float) for a in (h, GJ, inertia, mu))
@@ -255,6 +274,14 @@ def mass_vector(mesh: BeamMesh) -> np.ndarray:
     return m
 
 
+def mass_matrix(mesh: BeamMesh) -> np.ndarray:
+    """The lumped mass matrix on (w_1, theta_1, ..., w_n, theta_n): the diagonal of
+    :func:`mass_vector` and the tip body's static moment coupling the last node's two DOFs."""
+    M = np.diag(mass_vector(mesh))
+    M[-2, -1] = M[-1, -2] = mesh.tip_static_moment
+    return M
+
+
 def softening_matrix(mesh: BeamMesh) -> np.ndarray:
     """Spin softening per unit Omega^2 of in-plane bending: the translational masses, (2n, 2n)."""
     m = mass_vector(mesh)
@@ -275,7 +302,8 @@ def classical_matrices(mesh: BeamMesh, omega: float = 0.0, spin_softening: bool 
         K_total = K_total + geometric_matrix(mesh, mesh.tension)
     if spin_softening:
         K_total = K_total - omega**2 * softening_matrix(mesh)
-    return np.diag(mass_vector(mesh)), K_total, D
+    K_total[-1, -1] += mesh.tip_rotational_stiffness
+    return mass_matrix(mesh), K_total, D
 
 
 def principal_rotation(k_flap: Any, k_edge: Any, c: Any, s: Any) -> tuple[Any, Any, Any]:

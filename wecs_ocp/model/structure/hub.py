@@ -16,9 +16,15 @@ The side-side axis points the way blade 1 moves when it points up. The blades' w
 option ``gravity``, :mod:`~wecs_ocp.model.structure.blade`) reaches the hub as part of their
 edgewise root loads, through the same transformers; on the tower it bears axially (P-delta,
 :mod:`~wecs_ocp.model.structure.tower`). The hub's own inertia
-turns with Omega only (the tower-top roll of the hub inertia itself is left out), and the
-rotor overhang is zero (not given by the paper). The torsional ports (Fig. 16c) bond the pitch
-servos to the blade roots directly: the hub adds no dynamics there.
+turns with Omega only (the tower-top roll of the hub inertia itself is left out).
+
+The hub sits at the apex, :attr:`~wecs_ocp.parameters.Turbine.apex_height` h above the tower top
+(ElastoDyn's Twr2Shft + OverHang sin ShftTilt; 0 for the paper's turbine, which gives no geometry):
+the tower top's tilt and roll rates move it by h times themselves, and the forces on it add h
+times themselves to the moments on the top (a lever, power-conserving). The overhang's downwind
+offset moves the hub only vertically as the top tilts, a motion the tower does not carry: left out.
+The torsional ports (Fig. 16c) bond the pitch servos to the blade roots directly: the hub adds no
+dynamics there.
 """
 from __future__ import annotations
 
@@ -47,7 +53,7 @@ def hub_component(turbine: Turbine, name: str = "hub") -> Component:
     of the blades.
     """
     B = turbine.turbine.n_blades
-    J, D, r_hub = turbine.hub.inertia, turbine.hub.damping, turbine.blade.hub_radius
+    J, D, r_hub, h = turbine.hub.inertia, turbine.hub.damping, turbine.blade.hub_radius, turbine.apex_height
     sx = ca.SX.sym
     omega, psi = sx("omega"), sx("psi")
     T = sx("T")
@@ -58,16 +64,16 @@ def hub_component(turbine: Turbine, name: str = "hub") -> Component:
     in_plane = r_hub * Fe + Me                       # torque of each blade root about the shaft
     omega_dot = (ca.sum1(in_plane) + T - D * omega) / J
 
-    # flows of the blade roots (modulated transformers, paper Fig. 16)
-    v_flap = v_fa + r_hub * c * w_fa
+    # flows of the blade roots (modulated transformers, paper Fig. 16), the hub h above the tower top
+    v_flap = v_fa + h * w_fa + r_hub * c * w_fa
     w_flap = c * w_fa
-    v_edge = r_hub * (omega + w_ss) + c * v_ss
+    v_edge = r_hub * (omega + w_ss) + c * (v_ss + h * w_ss)
     w_edge = (omega + w_ss) * ca.DM.ones(B)
     # efforts on the hub from the tower top: the hub is massless in translation, so they balance the blades
     F_fa = -ca.sum1(Ff)
-    M_fa = -ca.sum1(c * (Mf + r_hub * Ff))
+    M_fa = -ca.sum1(c * (Mf + r_hub * Ff)) + h * F_fa
     F_ss = -ca.sum1(c * Fe)
-    M_ss = -ca.sum1(in_plane)
+    M_ss = -ca.sum1(in_plane) + h * F_ss
 
     inputs = [Signal("lss.torque", "N*m")]
     outputs = [Signal("lss.omega", "rad/s")]

@@ -150,9 +150,18 @@ def beam_expressions(mesh: BeamMesh, V: ca.SX, d: ca.SX, root_flow: ca.SX, loads
     forces = -ca.mtimes(ca.DM(B.T), sigma)
     m = np.empty(2 * n)
     m[0::2], m[1::2] = mesh.mass, mesh.rotary
-    acc = (forces[2:] + loads) / ca.DM(m)
-    energy = 0.5 * ca.sumsqr(ca.sqrt(ca.DM(m)) * V) + 0.5 * ca.dot(d, ca.mtimes(ca.DM(Kc), d)) \
-        + 0.5 * omega**2 * ca.dot(d, ca.mtimes(ca.DM(Gd), d)) + 0.5 * axial * ca.dot(d, ca.mtimes(ca.DM(Ga), d))
+    # a tip body's weight above the last node: its overturning stiffness on the node's rotation
+    tip_turn = q_rel[-1]
+    nodal = forces[2:] + loads - ca.vertcat(ca.SX.zeros(2 * n - 1), mesh.tip_rotational_stiffness * tip_turn)
+    acc = nodal / ca.DM(m)
+    static = mesh.tip_static_moment
+    if static:   # the tip block [[m, s], [s, J]] (BeamMesh) solved for the last node's two accelerations
+        det = m[-2] * m[-1] - static**2
+        acc[-2] = (m[-1] * nodal[-2] - static * nodal[-1]) / det
+        acc[-1] = (m[-2] * nodal[-1] - static * nodal[-2]) / det
+    energy = 0.5 * ca.sumsqr(ca.sqrt(ca.DM(m)) * V) + static * V[-2] * V[-1] + 0.5 * ca.dot(d, ca.mtimes(ca.DM(Kc), d)) \
+        + 0.5 * omega**2 * ca.dot(d, ca.mtimes(ca.DM(Gd), d)) + 0.5 * axial * ca.dot(d, ca.mtimes(ca.DM(Ga), d)) \
+        + 0.5 * mesh.tip_rotational_stiffness * tip_turn**2
     dissipation = ca.dot(d_dot, ca.mtimes(ca.DM(Rd), d_dot))
     return PlanarExpressions(ode=ca.vertcat(acc, d_dot), root_effort=-forces[:2], node_velocity=V, q_rel=q_rel,
                              node_acceleration=acc, energy=energy, dissipation=dissipation)

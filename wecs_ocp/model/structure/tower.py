@@ -35,7 +35,7 @@ from ...turbine_file.params import with_material_tower_stiffness
 from ...turbine_file.stations import segment_rotary_inertia
 from ..component import Component, Port, Signal, make_component
 from ..modes import ModalResult
-from .beam import BeamMesh, beam_mesh, classical_matrices, refine, weight_tension
+from .beam import BeamMesh, beam_mesh, classical_matrices, refine, weight_tension, with_tip_body_offset
 from .blade import _collect, _ro, stiffness_proportional_mu
 from .planar import beam_expressions
 
@@ -68,7 +68,8 @@ def refine_tower(tower: TowerParams, sections: int) -> TowerParams:
 @dataclass(frozen=True)
 class TowerStructure:
     """The tower meshes, fore-aft and side-side, with the top body on each (``top_inertia`` its
-    fore-aft (tilt), ``top_inertia_ss`` its side-side (roll) rotary inertia about the tower top)."""
+    fore-aft (tilt), ``top_inertia_ss`` its side-side (roll) rotary inertia about the tower top;
+    ``top_mass_ss`` the mass the top carries sideways)."""
 
     params: TowerParams
     fa: BeamMesh
@@ -76,6 +77,7 @@ class TowerStructure:
     top_mass: float
     top_inertia: float
     top_inertia_ss: float
+    top_mass_ss: float
 
     @property
     def mesh(self) -> BeamMesh:
@@ -88,31 +90,47 @@ class TowerStructure:
 
 
 def tower_structure(tower: TowerParams, top_mass: float, top_inertia: float, sections: int | None = None, *,
-                    p_delta_g: float = 0.0, carried_mass: float = 0.0, top_inertia_ss: float | None = None
-                    ) -> TowerStructure:
+                    p_delta_g: float = 0.0, carried_mass: float = 0.0, top_inertia_ss: float | None = None,
+                    top_mass_ss: float | None = None, top_static_moment: float = 0.0,
+                    top_static_moment_ss: float | None = None, weight_static_moment: float = 0.0) -> TowerStructure:
     """Mesh of the tower on ``sections`` sections carrying a top body of ``top_mass`` (kg)
     and ``top_inertia`` (kg m^2, about the tower top) at its top node.
 
     ``p_delta_g`` (m/s^2): gravity of the P-delta stiffness (module docstring), 0 for none;
     ``carried_mass`` (kg): mass whose weight bears on the top besides the top body (the blades,
     when they are components of their own); ``top_inertia_ss`` (kg m^2): the body's side-side
-    (roll) inertia about the tower top where it differs from the fore-aft (tilt) ``top_inertia``.
+    (roll) inertia about the tower top where it differs from the fore-aft (tilt) ``top_inertia``;
+    ``top_mass_ss`` (kg): the mass the top node carries sideways where it differs from
+    ``top_mass`` (the part of ``carried_mass`` that moves with the top sideways but not through a
+    component's port, see :func:`wecs_ocp.model.turbine.build_model`); the weight is the same.
+    ``top_static_moment`` (kg m): m h of the top body's centre of mass h above the top
+    (``top_static_moment_ss`` sideways where it differs), coupling the top node's deflection and
+    rotation (:class:`~.beam.BeamMesh`); ``weight_static_moment`` (kg m): sum m h of everything whose
+    weight stands above the top (the body and the carried rotor), which with ``p_delta_g`` overturns
+    the top as it turns, the stiffness -p_delta_g sum m h on its rotation.
     """
     t = refine_tower(tower, sections) if sections else tower
     inertia_ss = top_inertia if top_inertia_ss is None else top_inertia_ss
+    mass_ss = top_mass if top_mass_ss is None else top_mass_ss
+    static_ss = top_static_moment if top_static_moment_ss is None else top_static_moment_ss
     meshes = []
-    for EI, zeta, what, inertia in ((t.EI_fa, t.damping_ratio_fa, "fore-aft", top_inertia),
-                                    (t.EI_ss, t.damping_ratio_ss, "side-side", inertia_ss)):
+    for EI, zeta, what, inertia, tip, static in (
+            (t.EI_fa, t.damping_ratio_fa, "fore-aft", top_inertia, top_mass, top_static_moment),
+            (t.EI_ss, t.damping_ratio_ss, "side-side", inertia_ss, mass_ss, static_ss)):
         if t.form == "material":
             mu = t.damping
-        else:
-            undamped = beam_mesh(t.length, EI, t.mass, t.rotary_inertia, np.zeros(t.n_sections), tip_mass=top_mass,
+        else:   # the modal damping ratios of the tower without its weight (as the P-delta is left out here)
+            undamped = beam_mesh(t.length, EI, t.mass, t.rotary_inertia, np.zeros(t.n_sections), tip_mass=tip,
                                  tip_inertia=inertia)
+            undamped = with_tip_body_offset(undamped, static) if static else undamped
             mu = np.full(t.n_sections, stiffness_proportional_mu(*classical_matrices(undamped)[:2], zeta, f"tower {what}"))
-        mesh = beam_mesh(t.length, EI, t.mass, t.rotary_inertia, mu, tip_mass=top_mass, tip_inertia=inertia)
-        meshes.append(replace(mesh, tension=weight_tension(mesh, p_delta_g, carried_mass)) if p_delta_g else mesh)
+        mesh = beam_mesh(t.length, EI, t.mass, t.rotary_inertia, mu, tip_mass=tip, tip_inertia=inertia)
+        if static or (p_delta_g and weight_static_moment):
+            mesh = with_tip_body_offset(mesh, static, -p_delta_g * weight_static_moment)
+        weight = weight_tension(mesh, p_delta_g, carried_mass - (tip - top_mass))
+        meshes.append(replace(mesh, tension=weight) if p_delta_g else mesh)
     return TowerStructure(params=t, fa=meshes[0], ss=meshes[1], top_mass=top_mass, top_inertia=top_inertia,
-                          top_inertia_ss=inertia_ss)
+                          top_inertia_ss=inertia_ss, top_mass_ss=mass_ss)
 
 
 def tower_component(structure: TowerStructure, name: str = "tower") -> Component:
