@@ -370,6 +370,7 @@ def budget(deck_folder: Path, sections: int, campbell: bool) -> dict:
              "b_one_mode": assumed_mode_frequency(shapes[d], stations, rigid, d, modes=1),
              "b_fine_quadrature": assumed_mode_frequency(fine[d], stations, rigid, d),
              "c": beam_frequency(turbine, rigid, d, sections, static_moment=True),
+             "c_file_sections": beam_frequency(turbine, rigid, d, file_sections, static_moment=True),
              "d": beam_frequency(turbine, rigid, d, sections, static_moment=True, gravity=g),
              "a_p_delta": beam_frequency(turbine, rigid._replace(cm_height=0.0), d, sections, gravity=g),
              "b_static_moment": assumed_mode_frequency(shapes[d], stations, rigid, d, static_moment=True),

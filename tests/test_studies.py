@@ -36,7 +36,7 @@ def check_structural_convergence(out: Path) -> None:
 def check_campbell(out: Path) -> None:
     """Parked, the 1st flap modes are the blade's component frequency (the hub barely moves); the
     tower tracks are those of tests/linear/test_modal.py's sweep (the pitch-angle model; here the
-    servo voltage is the input, within 1e-4 Hz); 1P meets the side-side near 58 rpm."""
+    servo voltage is the input, within 1e-4 Hz); 1P meets the side-side near 56.5 rpm."""
     sweep = json.loads((out / "campbell_rotor_speed.json").read_text())
     points = {p["rotor_speed_rpm"]: {m["name"]: m["frequency_hz"] for m in p["modes"]} for p in sweep["points"]}
     assert sorted(points) == [0.0, 30.0, 60.0]
@@ -46,10 +46,10 @@ def check_campbell(out: Path) -> None:
         assert points[0.0][f"1st flap {kind}"] == pytest.approx(f_flap, rel=0.005)
     ss = [points[r]["1st tower side-side"] for r in (0.0, 30.0, 60.0)]
     fa = [points[r]["1st tower fore-aft"] for r in (0.0, 30.0, 60.0)]
-    np.testing.assert_allclose(ss, [0.96963, 0.94500, 0.96790], atol=1e-4)
-    np.testing.assert_allclose(fa, [1.03238, 0.95173, 0.86907], atol=1e-4)
+    np.testing.assert_allclose(ss, [0.94514, 0.92829, 0.94385], atol=1e-4)
+    np.testing.assert_allclose(fa, [1.03238, 0.95170, 0.86906], atol=1e-4)
     one_p = {c["mode"]: c["x"] for c in json.loads((out / "campbell_crossings.json").read_text())["rotor_speed"]["1P"]}
-    assert one_p["1st tower side-side"] == pytest.approx(58.0, abs=1.0)
+    assert one_p["1st tower side-side"] == pytest.approx(56.5, abs=1.0)
     for name in ("campbell_wind.png", "campbell_rotor_speed.png"):
         assert imread(out / name).ndim == 3
 
@@ -65,7 +65,7 @@ def check_modal_analysis(out: Path) -> None:
     assert report["n_states"] == 160
     modes = {m["name"]: m for m in report["modes"]}
     measured = {"1st edge collective": (0.38973, 0.02938), "1st flap collective": (0.79571, 0.07036),
-                "1st tower side-side": (0.96462, 0.03164), "1st tower fore-aft": (1.04346, 0.05212)}
+                "1st tower side-side": (0.94084, 0.03073), "1st tower fore-aft": (1.04346, 0.05212)}
     for name, (f, zeta) in measured.items():
         assert modes[name]["frequency_hz"] == pytest.approx(f, abs=2e-5), name
         assert modes[name]["damping_ratio"] == pytest.approx(zeta, abs=2e-5), name
@@ -167,7 +167,7 @@ def check_tower_side_side_budget(out: Path) -> None:
     for f in r["frequencies"].values():
         assert f["b_fine_quadrature"] > f["a"] > f["a_file_sections"]
         assert f["d"] < f["c"] < f["a"] and f["elastodyn_like"] < f["b_static_moment"] < f["b"]
-        assert f["bodies"][-1][1] == f["a_file_sections"]
+        assert f["bodies"][-1][1] == f["c_file_sections"]
 
 
 CHECKS = {"aero_damping": check_aero_damping, "structural_convergence": check_structural_convergence, "campbell": check_campbell,

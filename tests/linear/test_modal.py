@@ -184,7 +184,7 @@ def rotor_sweep(dq_angle):
 
 def test_rotor_speed_sweep_keeps_the_tower_tracks_on_the_tower_modes(rotor_sweep):
     """From parked to 60 rpm each tower track is, at every point, the mode with the most tower
-    participation below 1.5 Hz. The side-side stays within 3 % of its parked 0.970 Hz (through
+    participation below 1.5 Hz. The side-side stays within 3 % of its parked 0.945 Hz (through
     the veering with the edge FW near 30 rpm); the fore-aft, 1.032 Hz parked (coupled with the 3rd
     flap collective, 0.855 Hz), moves by its veerings with the 3rd, 2nd and 1st flap collective (near
     8, 26 and 56 rpm) between 0.87 and 1.05 Hz."""
@@ -195,8 +195,8 @@ def test_rotor_speed_sweep_keeps_the_tower_tracks_on_the_tower_modes(rotor_sweep
             assert point.mode(name).frequency_hz == most.frequency_hz, (name, point.rotor_speed_rpm)
     ss, fa = r.track_values("1st tower side-side"), r.track_values("1st tower fore-aft")
     # measured at 0, 10, ..., 60 rpm (Hz); the veerings leave each point on one side of its gap
-    np.testing.assert_allclose(ss, [0.96963, 0.96859, 0.96755, 0.94500, 0.96148, 0.96530, 0.96790], atol=2e-5)
-    np.testing.assert_allclose(fa, [1.03238, 0.92662, 0.98881, 0.95173, 0.99183, 1.04486, 0.86907], atol=2e-5)
+    np.testing.assert_allclose(ss, [0.94514, 0.94447, 0.94439, 0.92829, 0.93847, 0.94155, 0.94385], atol=2e-5)
+    np.testing.assert_allclose(fa, [1.03238, 0.92662, 0.98881, 0.95170, 0.99183, 1.04486, 0.86906], atol=2e-5)
 
 
 def test_rotor_speed_sweep_tracks_the_parked_blade_modes_through_1p(turbine, rotor_sweep):
@@ -223,11 +223,11 @@ def test_rotor_speed_sweep_tracks_the_parked_blade_modes_through_1p(turbine, rot
 def test_crossings_leave_out_a_track_jumping_across_a_veering(rotor_sweep):
     """Between 50 and 60 rpm the tower fore-aft and 1st flap collective tracks jump across their
     veering (1.045 -> 0.869 Hz and 0.796 -> 1.148 Hz), over 1P, which neither eigenvalue branch
-    meets; the 1P crossings are the 1st flap collective's near 41 rpm and the side-side's near 58."""
+    meets; the 1P crossings are the 1st flap collective's near 41 rpm and the side-side's near 56.6."""
     found = {c["mode"]: c["x"] for c in crossings(rotor_sweep, 1) if c["frequency_hz"] > 0.5}
     assert set(found) == {"1st flap collective", "1st tower side-side"}
     assert found["1st flap collective"] == pytest.approx(41.0, abs=1.0)
-    assert found["1st tower side-side"] == pytest.approx(58.0, abs=1.0)
+    assert found["1st tower side-side"] == pytest.approx(56.6, abs=1.0)
 
 
 @pytest.mark.slow

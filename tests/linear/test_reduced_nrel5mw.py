@@ -6,8 +6,8 @@ The two models share the turbine file and nothing of their formulation: the full
 BEM section by section on the finite-element blades, the reduced one reads the fitted Cp/Ct surface
 and carries one mode per blade family. Measured (``wecs-ocp trim --turbine nrel5mw [--preset reduced]
 --wind 16 --json``): pitch 12.15 against 12.09 deg, thrust 395.2 against 391.8 kN, tower-top
-deflection 0.2206 against 0.2189 m; ``wecs-ocp campbell ... --wind 16 --json``: tower fore-aft
-0.3389 against 0.3392 Hz, collective flap 0.708 against 0.730 Hz.
+deflection 0.2311 against 0.2295 m; ``wecs-ocp campbell ... --wind 16 --json``: tower fore-aft
+0.3281 against 0.3282 Hz, collective flap 0.708 against 0.731 Hz.
 """
 from __future__ import annotations
 

@@ -85,7 +85,8 @@ def test_region_two_tracks_the_tsr(model):
 def test_internal_consistency(model, above):
     """Electrical power = generator torque x speed x efficiency; the shaft power = the aerodynamic power
     (the drivetrain's damper at rest, the gear ideal); the thrust (the sections' axial forces) is what the
-    tower carries: its base moment is thrust x tower height (no gravity, no overhang in the model), and
+    tower carries: its base moment is thrust x the hub's height, the tower's plus the apex's 2.40 m above
+    its top (no gravity; the overhang's downwind offset is not in the model), and
     its Ct = T / (q A) is a thrust coefficient (0 < Ct < 1)."""
     op = above[0]
     s = op.summary()
@@ -97,7 +98,7 @@ def test_internal_consistency(model, above):
     ct = s["thrust_n"] / q_area
     assert 0.0 < ct < 1.0
     base = op.value(model.signals["tower_base_moment"])
-    assert -base == pytest.approx(s["thrust_n"] * t.tower.height, rel=1e-9)
+    assert -base == pytest.approx(s["thrust_n"] * (t.tower.height + t.apex_height), rel=1e-9)
     assert s["slip"] is None
 
 

@@ -712,10 +712,12 @@ def _reduced(turbine: Turbine, surface: AeroSurface, sections: int | None, pitch
     """
     B = turbine.turbine.n_blades
     blade = turbine.blade
-    top_mass = turbine.nacelle.mass + turbine.hub.mass + B * blade.total_mass
+    nac, h, rotor = turbine.nacelle, turbine.apex_height, turbine.hub.mass + B * blade.total_mass
+    # the tower top as the full model's (:func:`_full_tower`): the nacelle's centre of mass above it, the rotor at the apex
     comps = [modal_rotor_component(turbine, surface.load_shape["edge"], surface.load_shape["flap"]),
-             modal_tower_component(turbine, top_mass, turbine.nacelle.tilt_inertia, sections,
-                                   carried_mass=flap_carried_mass(turbine))]
+             modal_tower_component(turbine, nac.mass + rotor, nac.tilt_inertia + rotor * h**2, sections,
+                                   carried_mass=flap_carried_mass(turbine),
+                                   top_static_moment=nac.mass * (nac.cm_vertical or 0.0) + rotor * h, lever=h)]
     bonds = [Bond("rotor.lss", "drivetrain.rotor"), Bond("rotor.tower_fa_force", "tower.top_fa_force"),
              Bond("pitch.blade", "rotor.tors")]
     links = [Link("input:wind", "aero.wind"), Link("rotor.aero.v_axial", "aero.v_axial"),

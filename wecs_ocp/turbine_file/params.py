@@ -41,8 +41,9 @@ class TurbineParams:
 
 @dataclass(frozen=True, kw_only=True)
 class GeometryParams:
-    """Rotor and nacelle geometry (ElastoDyn's sign conventions): the rigid tower-top body's
-    (:attr:`Turbine.tower_top_inertia`); the assembled model leaves it out.
+    """Rotor and nacelle geometry (ElastoDyn's sign conventions): the apex height above the tower top
+    (:attr:`Turbine.apex_height`, the full model's hub lever) and the rigid tower-top body
+    (:attr:`Turbine.tower_top_inertia`); precone and shaft tilt stay out of the dynamics.
 
     precone : float (rad) PreCone; shaft_tilt : float (rad) ShftTilt; overhang : float (m)
     OverHang (negative upwind); tower_top_to_shaft : float (m) Twr2Shft; tower_base_height :
@@ -213,9 +214,10 @@ class HubParams:
 class NacelleParams:
     """mass : float (kg); tilt_inertia : float (kg m^2) about the tower-top bending axes.
 
-    Optional (None: not given), the rigid tower-top body's roll inertia only
-    (:attr:`Turbine.tower_top_roll_inertia`): yaw_inertia (kg m^2) about the yaw axis (NacYIner);
-    cm_downwind, cm_vertical (m) of the nacelle's centre of mass from the yaw axis (NacCMxn, NacCMzn).
+    Optional (None: not given): yaw_inertia (kg m^2) about the yaw axis (NacYIner); cm_downwind,
+    cm_vertical (m) of the nacelle's centre of mass from the yaw axis (NacCMxn, NacCMzn). With all
+    three, the nacelle's roll inertia (:attr:`Turbine.nacelle_roll_inertia`); cm_vertical alone, its
+    static moment on the tower top in the full model.
     """
 
     mass: float = _spec("kg")

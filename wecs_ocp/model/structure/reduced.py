@@ -103,35 +103,43 @@ def blade_mode(turbine: Turbine, family: str, rotor_speed: float, sections: int 
 
 
 def modal_tower_component(turbine: Turbine, top_mass: float, top_inertia: float, sections: int | None = None,
-                          name: str = "tower", carried_mass: float = 0.0) -> Component:
+                          name: str = "tower", carried_mass: float = 0.0, top_static_moment: float = 0.0,
+                          lever: float = 0.0) -> Component:
     """First fore-aft mode of the lumped tower (clamped base, top body), one degree of freedom.
 
-    ``carried_mass`` (kg): a mass at the top, part of ``top_mass`` (which sets the mode shape),
-    whose inertia another component bonded to the top port carries; it is subtracted from the
-    modal mass (the shape is 1 at the top) and from the inertia moment of the force summation.
+    ``top_static_moment`` (kg m): the top body's m h (:func:`~.tower.tower_structure`); ``lever`` (m):
+    the height above the top of the point the port moves (the rotor's apex): per unit top
+    deflection it moves kappa = 1 + lever phi'(top), and its force enters the mode as kappa F.
+    ``carried_mass`` (kg): a mass at that point, part of ``top_mass`` (which sets the mode shape),
+    whose inertia another component bonded to the port carries; kappa^2 times it is subtracted from
+    the modal mass (the shape is 1 at the top) and its part from the inertia moment of the force
+    summation.
 
     States: ``fa.x_top`` (m) top deflection, ``fa.v_top`` (m/s). Port ``top_fa_force``: effort in
-    ``top_fa.force`` (N, on the tower top), flow out ``top_fa.v``. The modal mass, stiffness and
-    damping are those of the full beam's first mode with its shape scaled to unit top deflection.
-    Outputs ``top_fa.deflection``, ``top_fa.acceleration`` and ``base_fa.moment`` (N m, ON the
-    tower from the foundation, by force summation: the top force and the inertia forces of the
-    modal motion, exact in statics).
+    ``top_fa.force`` (N, at the lever's point), flow out ``apex_fa.v`` (kappa v). The modal mass,
+    stiffness and damping are those of the full beam's first mode with its shape scaled to unit top
+    deflection. Outputs ``top_fa.v``, ``top_fa.deflection``, ``top_fa.acceleration`` and
+    ``base_fa.moment`` (N m, ON the tower from the foundation, by force summation: the force at its
+    height and the inertia forces of the modal motion, exact in statics).
     """
-    st = tower_structure(turbine.tower, top_mass, top_inertia, sections)
+    st = tower_structure(turbine.tower, top_mass, top_inertia, sections, top_static_moment=top_static_moment)
     M, K, D = classical_matrices(st.fa)
     _, _, shapes = modes_from_matrices(M, K, D)
     phi = shapes[:, 0] / shapes[-2, 0]
     m_star, k_star, d_star = phi @ M @ phi, phi @ K @ phi, phi @ D @ phi
-    if not (np.isfinite(carried_mass) and 0.0 <= carried_mass < m_star):
-        raise ParameterError(f"modal_tower_component: carried_mass must be in [0, {m_star:.4g}) kg (the modal mass), "
-                             f"got {carried_mass}")
-    m_eff = m_star - carried_mass
+    kappa = 1.0 + lever * float(phi[-1])
+    if not (np.isfinite(carried_mass) and 0.0 <= carried_mass * kappa**2 < m_star):
+        raise ParameterError(f"modal_tower_component: carried_mass must be in [0, {m_star / kappa**2:.4g}) kg (the modal "
+                             f"mass over the lever's kappa^2, {kappa**2:.4g}), got {carried_mass}")
+    m_eff = m_star - carried_mass * kappa**2
     x, v, F = ca.SX.sym("x"), ca.SX.sym("v"), ca.SX.sym("F")
-    acc = (F - k_star * x - d_star * v) / m_eff
-    # force summation about the base: top force at height H, inertia of every node in the mode
-    inertia_moment = float(np.sum(st.fa.mass * phi[0::2] * st.fa.x) + np.sum(st.fa.rotary * phi[1::2]))
-    inertia_moment -= carried_mass * float(st.fa.x[-1])
-    base_moment = -(F * st.fa.x[-1] - inertia_moment * acc)
+    acc = (kappa * F - k_star * x - d_star * v) / m_eff
+    # force summation about the base: the force at its height, the inertia of every node in the mode
+    height = float(st.fa.x[-1])
+    inertia = M @ phi
+    inertia_moment = float(np.sum(inertia[0::2] * st.fa.x) + np.sum(inertia[1::2]))
+    inertia_moment -= carried_mass * kappa * (height + lever)
+    base_moment = -(F * (height + lever) - inertia_moment * acc)
     return make_component(
         name, states=[Signal("fa.x_top", "m", "tower-top fore-aft deflection", role="tower_top_fa_deflection",
                              family="tower_fa"),
@@ -140,9 +148,10 @@ def modal_tower_component(turbine: Turbine, top_mass: float, top_inertia: float,
         x=ca.vertcat(x, v), ode=ca.vertcat(v, acc), inputs=[Signal("top_fa.force", "N")], u=F,
         outputs=[Signal("top_fa.v", "m/s", role="tower_top_fa_velocity"), Signal("top_fa.deflection", "m", role="tower_top_fa"),
                  Signal("top_fa.acceleration", "m/s^2", role="tower_top_acc"),
-                 Signal("base_fa.moment", "N*m", role="tower_base_moment")],
-        y=ca.vertcat(v, x, acc, base_moment),
-        ports=[Port("top_fa_force", "top_fa.force", "top_fa.v", "effort")],
+                 Signal("base_fa.moment", "N*m", role="tower_base_moment"),
+                 Signal("apex_fa.v", "m/s", "velocity of the lever's point (the rotor's apex)")],
+        y=ca.vertcat(v, x, acc, base_moment, kappa * v),
+        ports=[Port("top_fa_force", "top_fa.force", "apex_fa.v", "effort")],
         energy=0.5 * m_eff * v**2 + 0.5 * k_star * x**2, dissipation=d_star * v**2,
         meta={"modal_mass": float(m_star), "carried_mass": float(carried_mass), "modal_stiffness": float(k_star),
               "modal_damping": float(d_star),
