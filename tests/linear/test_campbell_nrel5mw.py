@@ -105,19 +105,21 @@ def test_a_stiff_rotor_carries_the_tower_top_as_one_rigid_body(model):
     (its tilt and roll inertias about the top, its centre of mass cm_vertical above it) and the hub and blades at
     the apex height h (their mass m_r, the blades' polar inertia J_p in roll and J_p / 2 in tilt, m_r h^2 in
     both), the body's static moment coupling the top's translation and rotation. The hub's lever, the tower's
-    top block and the blades' mass along their span sideways are all in that; measured 0.3205 / 0.3177 Hz in
-    both to 1e-4."""
+    top block and the blades' mass along their span sideways are all in that (measured at the file's 16 and 10
+    sections 0.3205 / 0.3177 Hz in both to 1e-4; here on 6 sections)."""
     from wecs_ocp.model.structure.beam import classical_matrices
     from wecs_ocp.model.structure.tower import tower_structure
 
     t = model.turbine
     stiff = with_changes(t, blade={"EI_flap": 100 * t.blade.EI_flap, "EI_edge": 100 * t.blade.EI_edge},
                          drivetrain={"torsional_stiffness": 100 * t.drivetrain.torsional_stiffness})
-    got = modes(build_model(stiff, "dq"), "held")
-    b, nac, h = t.blade, t.nacelle, t.apex_height
+    sections = 6   # blades and tower: the rigid body is summed from the model's own refined blade
+    stiff_model = build_model(stiff, "dq", sections=sections)
+    got = modes(stiff_model, "held")
+    b, nac, h = stiff_model.blade, t.nacelle, t.apex_height
     polar = t.turbine.n_blades * float(np.sum(b.mass * b.section_radius**2))
     rotor = t.hub.mass + t.turbine.n_blades * b.total_mass
-    s = tower_structure(t.tower, nac.mass + rotor, nac.tilt_inertia + 0.5 * polar + rotor * h**2,
+    s = tower_structure(t.tower, nac.mass + rotor, nac.tilt_inertia + 0.5 * polar + rotor * h**2, sections,
                         top_inertia_ss=t.nacelle_roll_inertia + polar + rotor * h**2,
                         top_static_moment=nac.mass * nac.cm_vertical + rotor * h)
     for mesh, name in ((s.fa, "1st tower fore-aft"), (s.ss, "1st tower side-side")):
