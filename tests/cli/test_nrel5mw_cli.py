@@ -55,6 +55,18 @@ def test_campbell_parked_names_the_modes(run):
             "1st flap FW", "1st edge BW", "1st edge FW"} <= names
 
 
+def test_campbell_as_table_9_1_was_computed(run):
+    """--generator held --no-gravity: the locked generator and the weightless blade modes of Jonkman 2009's
+    Table 9-1 (docs/nrel5mw.md): the tower's 1st side-side there, 0.3120 Hz, within 3 %, and the gravity
+    switched off (the parked blades' weight splits the cyclic flap pair: 0.6520 / 0.6631 Hz with it)."""
+    code, out, _ = run("campbell", "--turbine", "nrel5mw", "--rotor-speed", "0", "--generator", "held", "--no-gravity",
+                       "--json", "--quiet")
+    assert code == 0
+    f = {m["name"]: m["frequency_hz"] for m in json.loads(out)["points"][0]["modes"]}
+    assert f["1st tower side-side"] == pytest.approx(0.3120, rel=0.03)
+    assert f["1st flap BW"] == pytest.approx(0.6539, abs=5e-4) and f["1st flap FW"] == pytest.approx(0.6597, abs=5e-4)
+
+
 def test_modes_of_the_blade(run):
     code, out, _ = run("modes", "--turbine", "nrel5mw", "--component", "blade", "--json")
     assert code == 0 and "blade 1st flap" in json.loads(out)["names"]

@@ -11,7 +11,7 @@ from ..errors import ParameterError, TrimError
 from ..files import output_file
 from ..linear.surface import preset_model
 from ..model.turbine import KINEMATIC_PITCH_KINDS, PRESETS, TurbineModel
-from ..parameters import Turbine
+from ..parameters import Turbine, with_changes
 from .common import (
     add_json,
     add_plot,
@@ -34,6 +34,9 @@ def _add_model(p: argparse.ArgumentParser, pitch_input: str) -> None:
     p.add_argument("--pitch-input", choices=("angle", "voltage"), default=None,
                    help=f"pitch commands: servo angle references or motor voltages (default {pitch_input}; angle for "
                         "a second-order or ideal pitch actuator, which has no motor)")
+    p.add_argument("--gravity", action=argparse.BooleanOptionalAction, default=None,
+                   help="the weight of the blade sections as they turn (default: the turbine file's "
+                        "environment.gravity; --no-gravity as ElastoDyn's blade modes, which carry none)")
     p.set_defaults(default_pitch_input=pitch_input)
     add_turbine(p)
 
@@ -50,6 +53,8 @@ def _model(args: argparse.Namespace, turbine: Turbine | None = None) -> TurbineM
     if args.sections is not None and args.sections < 1:
         raise ParameterError(f"--sections must be a positive whole number, got {args.sections}")
     turbine = turbine or turbine_from(args)
+    if args.gravity is not None:
+        turbine = with_changes(turbine, environment={"gravity": args.gravity})
     pitch_input = args.pitch_input or ("angle" if turbine.pitch.kind in KINEMATIC_PITCH_KINDS else args.default_pitch_input)
     return preset_model(turbine, args.preset, sections=args.sections, pitch_input=pitch_input)
 
