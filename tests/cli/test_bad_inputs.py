@@ -4,15 +4,18 @@ caught before the long work.
 The in-process rows run with the work made impossible to reach (model building, the power-target
 trim, the control model, the sweep runner raise if called), so a row that passes was refused
 before that work. The Ctrl-C rows run the command in a subprocess and send it a real SIGINT
-a second after its imports.
+once it has used a CPU second beyond its imports.
 """
 from __future__ import annotations
 
 import functools
+import os
+import resource
 import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -86,20 +89,34 @@ def _argv(line: str, tmp) -> list[str]:
     return line.replace("{tmp}", str(tmp)).split()
 
 
+def _cpu_seconds(pid: int) -> float:
+    """The CPU time (user + system, s) process ``pid`` has used so far (Linux: /proc/PID/stat); inf once
+    it has exited."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except FileNotFoundError:
+        return float("inf")
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 @functools.cache
-def _import_time() -> float:
-    """Seconds for a fresh interpreter to import the CLI and its subcommands."""
-    start = time.monotonic()
+def _import_cpu() -> float:
+    """CPU seconds a fresh interpreter takes to import the CLI and its subcommands (CPU time, not
+    wall time: the same on a loaded machine)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     subprocess.run([sys.executable, "-c", "import wecs_ocp.cli; wecs_ocp.cli.build_parser()"], check=True, timeout=120)
-    return time.monotonic() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 def _interrupted(argv: list[str], delay: float = 1.0) -> tuple[int, str, float]:
-    """Run the command and send it SIGINT ``delay`` seconds after its imports."""
-    wait = _import_time() + delay
+    """Run the command and send it SIGINT once it has used ``delay`` CPU seconds beyond its imports."""
+    wait = _import_cpu() + delay
     p = subprocess.Popen([sys.executable, "-m", "wecs_ocp.cli", *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                          text=True)
-    time.sleep(wait)
+    deadline = time.monotonic() + 120
+    while p.poll() is None and _cpu_seconds(p.pid) < wait and time.monotonic() < deadline:
+        time.sleep(0.02)
     p.send_signal(signal.SIGINT)
     sent = time.monotonic()
     _, err = p.communicate(timeout=120)
