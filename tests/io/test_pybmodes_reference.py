@@ -185,16 +185,10 @@ def test_pybmodes_agrees_with_jonkman_2009_table_9_1(figures):
 
 
 def _shipped_turbine():
-    """The shipped nrel5mw turbine, or xfail while the turbine loader does not read schema-2 files."""
+    """The shipped nrel5mw turbine."""
     from wecs_ocp import load_turbine
-    from wecs_ocp.errors import ParameterError
 
-    try:
-        return load_turbine("nrel5mw")
-    except ParameterError as exc:
-        if "cannot read the turbine file" not in str(exc) and "expected schema = 1" not in str(exc):
-            raise   # a loader that reads schema 2 but rejects the shipped file: a failure, not the missing loader
-        pytest.xfail(f"needs the schema-2 loader: load_turbine('nrel5mw') raises {type(exc).__name__}: {exc}")
+    return load_turbine("nrel5mw")
 
 
 BLADE_MODES = (("flap1", "blade 1st flap"), ("edge1", "blade 1st edge"), ("flap2", "blade 2nd flap"))
