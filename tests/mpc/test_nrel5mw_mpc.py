@@ -1,5 +1,5 @@
 """The MPC on the NREL 5 MW (a variable-speed turbine): the control model's view of the reduced preset
-with the collective pitch reference as its input and the region-3 torque law of the turbine file's
+with the collective pitch reference as its input and the torque schedule of the turbine file's
 [controller] closed inside; the NMPC's open-loop solve and its answer to a wind step; the closed
 loop of the MPC and of the ROSCO-like baseline against the full dq plant.
 
@@ -34,7 +34,7 @@ def vmodel(nrel):
 def test_the_view_takes_the_pitch_reference_and_closes_the_torque_law(vmodel, nrel):
     """Found by role: the pitch reference of the file's ideal actuator is the input (no pitch states: the
     pitch is the input); no motor current, so no current state, bound or measurement; the torque law is
-    the controller table's constant power."""
+    the controller table's constant power at the set point and region 2 below it."""
     assert vmodel.pitch_input == "pitch_ref" and vmodel.model.pitch_input == "angle"
     assert nrel.pitch.kind == "ideal" and not vmodel.has("pitch") and not vmodel.has("pitch_rate")
     assert not vmodel.has("pitch_current") and "current" not in vmodel.measurements
@@ -44,7 +44,7 @@ def test_the_view_takes_the_pitch_reference_and_closes_the_torque_law(vmodel, nr
     assert "voltage_limit" not in p and p["pitch_rate_limit"] == c.PC_MaxRat
     law = vmodel.torque_law
     assert law.constant_power and law(c.PC_RefSpd) == pytest.approx(c.VS_RtPwr / (c.VS_GenEff * c.PC_RefSpd), rel=1e-12)
-    assert law(0.5 * c.PC_RefSpd) == c.VS_MaxTq   # the constant power's torque saturates at VS_MaxTq
+    assert law(0.5 * c.PC_RefSpd) == pytest.approx(c.VS_Rgn2K * (0.5 * c.PC_RefSpd)**2)   # region 2 in a lull
 
 
 @pytest.mark.slow
@@ -135,7 +135,7 @@ def test_open_loop_solve_from_the_14_ms_trim_holds_rated_power(vmodel, nmpc):
 def test_a_wind_step_is_rejected_within_the_pitch_rate_limit(nrel, vmodel, nmpc):
     """A 14 -> 15 m/s step (the preview seeing it: lidar-like) against the control model's own DAE (the
     actuator's clips included, the torque law at the sampled speed): the pitch goes to the 15 m/s trim's
-    within 0.3 deg in 10 s (0.23 deg measured: the ideal actuator's steps weigh PITCH_STEP_WEIGHT), the
+    within 0.05 deg in 10 s (0.0002 deg measured), the
     rotor speed stays within 2 % of rated (the soft limit), the pitch's
     steps within PC_MaxRat times the sample time (the ideal actuator's rate is the step over the
     sample), and no solve falls back."""
@@ -144,7 +144,7 @@ def test_a_wind_step_is_rejected_within_the_pitch_rate_limit(nrel, vmodel, nmpc)
     r = run_closed_loop(nrel, wind, 10.0, "mpc", s, model=vmodel, nmpc=nmpc)
     d = r.data
     _, pitch15 = vmodel.steady_state(15.0, power=vmodel.params["rated_power"])
-    assert abs(np.degrees(d["pitch"][-1] - pitch15)) < 0.3
+    assert abs(np.degrees(d["pitch"][-1] - pitch15)) < 0.05
     assert np.max(np.abs(d["rotor_speed"] / vmodel.params["rated_rotor_speed"] - 1)) < 0.02
     assert np.max(np.abs(d["pitch_rate"])) <= nrel.pitch.pitch_rate_limit * (1 + 1e-3)
     assert metrics(r)["fallbacks"] == 0 and metrics(r)["constraint_violation_max"] < 1e-3
@@ -166,3 +166,20 @@ def test_closed_loop_against_the_4_section_dq_plant(nrel, vmodel, nmpc):
         assert np.max(np.abs(r.data["rotor_speed"] / vmodel.params["rated_rotor_speed"] - 1)) < 0.02
         assert m["constraint_violation_max"] == 0.0 and np.isnan(m["motor_current_max_a"])
     assert m.get("fallbacks", 0) == 0
+
+
+@pytest.mark.slow
+def test_below_rated_the_torque_schedule_tracks_the_optimal_tip_speed_ratio(nrel, vmodel):
+    """A 14 -> 8 m/s step against the control model (full state, perfect preview): the schedule's region 2
+    (VS_Rgn2K omega_g^2) takes the rotor to the tip-speed ratio of the rotor's peak, within 3 % of the
+    file's VS_TSRopt (7.5, ROSCO's design; Jonkman et al. 2009 give 7.55 at Cp max), the pitch within
+    1 deg of fine pitch and the power the region-2 torque's, 45 s after the step (7.64 and 0.5 deg measured)."""
+    wind = step(14.0, 8.0, 1.0, 70.0)
+    s = ClosedLoopSettings(plant="model", estimator="full-state", preview="perfect")
+    d = run_closed_loop(nrel, wind, 50.0, "mpc", s, model=vmodel).data
+    c = nrel.controller
+    tsr = d["rotor_speed"][-1] * nrel.rotor_radius / d["wind"][-1]
+    assert tsr == pytest.approx(c.VS_TSRopt, rel=0.03)
+    assert np.degrees(d["pitch"][-1]) < np.degrees(c.PC_MinPit) + 1.0
+    torque = c.VS_Rgn2K * d["generator_speed"][-1] ** 2
+    assert d["power"][-1] == pytest.approx(c.VS_GenEff * torque * d["generator_speed"][-1], rel=0.02)

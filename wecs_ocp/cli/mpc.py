@@ -28,8 +28,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "operating gust, with sample and hold, and print power, pitch, current, DEL and solver "
                                    "metrics. The paper's turbine: the NMPC commands the pitch motors' voltage, the baseline "
                                    "is the gain-scheduled PI on power ('pi'). A variable-speed turbine (nrel5mw): the NMPC "
-                                   "commands the collective pitch reference with the generator torque on the region-3 law "
-                                   "of the turbine file's [controller], the baseline is its ROSCO-like law ('rosco').")
+                                   "commands the collective pitch reference with the generator torque on the static torque "
+                                   "schedule (regions 1.5 to 3) of the turbine file's [controller], the baseline is its "
+                                   "ROSCO-like law ('rosco').")
     p.add_argument("--mean-wind", type=float, default=None,
                    help="mean hub-height wind, m/s (default: the turbine's reference wind above rated, 1.3 x its rated "
                         "wind rounded up to whole m/s)")

@@ -30,9 +30,9 @@ generator speed and the converter's torque instead). Its pitch input, found by i
 collective reference ``pitch_ref`` (rad) of the kinematic actuator, its ODE the second-order
 law without the actuator's clips, or the ideal actuator's pitch the reference itself (the NMPC
 keeps the pitch range and the rate limit by its constraints, as it keeps the DC servo's); its
-generator torque command follows the region-3 law of the turbine file's ``[controller]``
-(:class:`TorqueLaw`, ROSCO's ``VS_ConstPower``), closed inside ``ode`` so that the NMPC predicts
-the torque the turbine will apply. The steady state is then the controlled trim
+generator torque command follows the torque schedule of the turbine file's ``[controller]``
+(:class:`TorqueLaw`: regions 1.5 to 3, the NREL 5 MW baseline's static schedule), closed inside
+``ode`` so that the NMPC predicts the torque the turbine will apply. The steady state is then the controlled trim
 (:func:`wecs_ocp.linear.trim.controlled_trim`), where the law gives the trim's torque.
 """
 from __future__ import annotations
@@ -64,18 +64,50 @@ OUTPUTS = {"power": "electrical_power", "generator_speed": "generator_speed", "t
 MEASUREMENTS = ("generator_speed", "pitch", "current", "tower_top_acc", "power")
 
 
+#: the generator speed where region 3 begins, as a fraction of the rated speed VS_RefSpd: the NREL
+#: 5 MW baseline's VS_RtGnSp, "chosen to be 99 % of PC_RefSpd" (Jonkman et al. 2009, NREL/TP-500-38060, §7.1)
+REGION3_SPEED_FRACTION = 0.99
+#: the slip of region 2.5's induction-generator line (the baseline's VS_SlPc, 10 %)
+TRANSITION_SLIP = 0.10
+#: region 1.5's span: the baseline's region 2 begins at 1.3 times its cut-in speed (VS_Rgn2Sp 871 rpm,
+#: VS_CtInSp 670 rpm; Jonkman et al. 2009, §7.1)
+REGION15_SPAN = 0.30
+
+
 @dataclass(frozen=True)
 class TorqueLaw:
-    """The region-3 generator torque of the turbine file's ``[controller]`` (ROSCO's ``VS_ConstPower``,
-    read as the baseline law reads it, :func:`~wecs_ocp.control.rosco_params_from_turbine`): with
-    ``constant_power`` T = min(P_rated / (eta omega_g), T_max) (``VS_RtPwr``, ``VS_GenEff``,
-    ``VS_MaxTq``), else the rated torque ``VS_RtTq`` (N m, on the generator speed omega_g, rad/s)."""
+    """The generator torque on the generator speed omega_g (rad/s): the static torque-speed schedule
+    of the NREL 5 MW baseline controller (Jonkman et al. 2009, NREL/TP-500-38060, §7.1, its
+    DISCON source) on the constants of the turbine file's ``[controller]`` (ROSCO's, read as the
+    baseline law reads them, :func:`~wecs_ocp.control.rosco_params_from_turbine`):
+
+    - region 1.5, a line from zero torque at omega_min / 1.3 (the baseline's cut-in speed) to the
+      region-2 curve at the minimum speed omega_min = ``VS_MinOMSpd`` (the baseline's ``VS_Rgn2Sp``);
+    - region 2, T = k omega_g^2 (``VS_Rgn2K``);
+    - region 2.5, the line of an induction generator of slip s = 10 % (``VS_SlPc``) ending at the
+      region-3 torque at omega_3 = 0.99 ``VS_RefSpd`` (the baseline's ``VS_RtGnSp``);
+    - region 3 above omega_3, constant power T = min(P_rated / (eta omega_g), T_max)
+      (``VS_ConstPower`` 1: ``VS_RtPwr``, ``VS_GenEff``, ``VS_MaxTq``) or the rated torque
+      ``VS_RtTq`` (0);
+
+    T = max(T_min, min(max(T_1.5 or T_2, T_2.5), T_3)) with T_1.5 below omega_min and ``VS_MinTq`` the
+    floor T_min. The pitch loop's set point ``PC_RefSpd`` lies in region 3, so the controlled trim above
+    rated is an equilibrium of the law. Unlike the baseline's source the law has no switch to region 3
+    on the pitch angle (``VS_Rgn3MP``): below the rated speed the torque falls whatever the pitch, so
+    that a lull does not hold the rotor's torque at constant power while it slows. ROSCO's own region 2
+    and 2.5 (``VS_ControlMode`` 2, a PI tracking the tip-speed ratio) have no static map; the schedule
+    is their steady state's with a 10 % slip in place of the PI's vertical line at ``VS_RefSpd``.
+    """
 
     constant_power: bool
     rated_power: float
     efficiency: float
     rated_torque: float
     max_torque: float
+    min_torque: float
+    k: float
+    min_speed: float
+    rated_speed: float
 
     @classmethod
     def from_turbine(cls, turbine: Turbine) -> TorqueLaw:
@@ -87,26 +119,44 @@ class TorqueLaw:
             The turbine file has no ``[controller]`` table.
         """
         if turbine.controller is None:
-            raise ParameterError(f"{turbine.name}: the control model of a torque-commanded generator closes the region-3 "
-                                 "torque law of the turbine file's [controller] table (ROSCO's VS_ConstPower, VS_RtPwr, "
-                                 "VS_GenEff, VS_RtTq, VS_MaxTq); the file has none")
+            raise ParameterError(f"{turbine.name}: the control model of a torque-commanded generator closes the "
+                                 "torque schedule of the turbine file's [controller] table (ROSCO's VS_ConstPower, "
+                                 "VS_RtPwr, VS_GenEff, VS_RtTq, VS_MaxTq, VS_MinTq, VS_Rgn2K, VS_MinOMSpd, VS_RefSpd); "
+                                 "the file has none")
         from ..control import rosco_params_from_turbine
 
         p = rosco_params_from_turbine(turbine)
         return cls(constant_power=bool(p.vs_const_power), rated_power=p.vs_rt_pwr, efficiency=p.vs_gen_eff,
-                   rated_torque=p.vs_rt_tq, max_torque=p.vs_max_tq)
+                   rated_torque=p.vs_rt_tq, max_torque=p.vs_max_tq, min_torque=p.vs_min_tq, k=p.vs_rgn2k,
+                   min_speed=p.vs_min_om_spd, rated_speed=p.vs_ref_spd)
+
+    @property
+    def region3_speed(self) -> float:
+        """omega_3 (rad/s): the generator speed above which the torque is region 3's."""
+        return REGION3_SPEED_FRACTION * self.rated_speed
+
+    def _region3(self, w, fmin, fmax):
+        if not self.constant_power:
+            return self.rated_torque + 0.0 * w
+        return fmin(self.rated_power / (self.efficiency * fmax(w, 1e-3)), self.max_torque)
+
+    def _torque(self, w, fmin, fmax, where):
+        """The schedule with the given min, max and ``where(condition, if_true, if_false)`` (Python's
+        or CasADi's), ``w`` the generator speed."""
+        w3, w1 = self.region3_speed, self.min_speed
+        w3_sync, w1_cut_in = w3 / (1.0 + TRANSITION_SLIP), w1 / (1.0 + REGION15_SPAN)
+        region25 = self._region3(w3, min, max) * (w - w3_sync) / (w3 - w3_sync)
+        region15 = self.k * w1**2 * (w - w1_cut_in) / (w1 - w1_cut_in)
+        below = fmax(where(w < w1, region15, self.k * w * w), region25)
+        return fmax(self.min_torque, fmin(below, self._region3(w, fmin, fmax)))
 
     def symbolic(self, omega_g: ca.SX) -> ca.SX:
         """The torque command (N m) at the generator speed ``omega_g`` (rad/s), SX."""
-        if not self.constant_power:
-            return ca.SX(self.rated_torque)
-        return ca.fmin(self.rated_power / (self.efficiency * ca.fmax(omega_g, 1e-3)), self.max_torque)
+        return self._torque(omega_g, ca.fmin, ca.fmax, ca.if_else)
 
     def __call__(self, omega_g: float) -> float:
         """The torque command (N m) at the generator speed ``omega_g`` (rad/s)."""
-        if not self.constant_power:
-            return self.rated_torque
-        return min(self.rated_power / (self.efficiency * max(float(omega_g), 1e-3)), self.max_torque)
+        return float(self._torque(float(omega_g), min, max, lambda c, a, b: a if c else b))
 
 
 @dataclass(frozen=True, eq=False)
@@ -278,8 +328,8 @@ class ControlModel:
         residual = float(np.max(np.abs(np.array(self.ode(x, u, wind)).ravel())))
         if residual > 1e-6:
             raise TrimError(f"control model at {wind:g} m/s: the controlled trim ({op.meta.get('region', '')}) is no "
-                            f"equilibrium of the region-3 torque law (largest state derivative {residual:.3g}); the "
-                            "control model holds the law above rated wind only")
+                            f"equilibrium of the torque schedule (largest state derivative {residual:.3g}): below rated the "
+                            "controlled trim is ROSCO's tip-speed-ratio tracking, not the schedule's region 2")
         return x, u
 
     def _pitch_guess(self) -> float:
@@ -323,7 +373,7 @@ def _view(model: TurbineModel, law: TorqueLaw | None) -> tuple[ca.Function, ca.F
     inputs[dae.index("u", model.pitch_inputs()[0])] = u
     if dae.find("u", role="grid_voltage"):
         inputs[dae.role("u", "grid_voltage")] = 1.0
-    if law is not None:   # the generator's torque command from its speed (the region-3 law)
+    if law is not None:   # the generator's torque command from its speed (the torque schedule)
         inputs[dae.role("u", "generator_torque_ref")] = law.symbolic(full[dae.role("x", "generator_speed")])
     args = (0.0, full, ca.SX(0, 1), inputs, ca.SX(0, 1))
     xdot = dae.function(*args)[0][kept]

@@ -125,21 +125,19 @@ def state_scale(model: ControlModel) -> np.ndarray:
 
 
 IPOPT_SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
-#: the rotor-speed weight of a control model with a torque law (:attr:`NmpcSettings.w_speed`). The NREL
-#: 5 MW with ROSCO's second-order actuator model (PA_Mode 2: a turbine file with ``[pitch] kind =
-#: "second-order"``), 10 s of turbulence at 14 m/s (seed 1) against the dq plant at 8 blade sections, EKF
-#: and persistence: 0.1, 0.03 and 0.01 gave pitch travel 7.97, 5.40 and 4.92 deg and tower-base DEL 7.97,
-#: 7.41 and 6.99 MN m (the ROSCO-like baseline in the same wind: 5.05 deg, 10.84 MN m)
-SPEED_WEIGHT = 0.01
-#: the weight of the input's moves when the input is the pitch itself (:attr:`NmpcSettings.w_pitch_step`:
-#: an ideal actuator, no lag between the command and the blade). The NREL 5 MW (PA_Mode 0), 10 s of
-#: turbulence against the dq plant at 8 blade sections (``python studies/mpc_tuning.py --turbine nrel5mw
-#: --wind 14 --t-end 10 --sections 8 --variant step1000:nmpc.w_pitch_step=1000 ...``): at 14 m/s the
-#: weights 1, 10, 100, 300 and 1000 gave pitch travel 4.58, 4.64, 4.19, 2.44 and 0.84 deg (the
-#: ROSCO-like law 4.59) at power RMS errors of 1.1 to 3.1 kW (the law 15 kW) and tower-base DELs of
-#: 6.4 to 8.3 MN m (10.2); at 18 m/s 1000 gave 4.0 kW, 1.89 deg and 9.54 MN m against 26 kW, 5.04 deg
-#: and 11.8 MN m
-PITCH_STEP_WEIGHT = 1e3
+#: the rotor-speed weight of a control model with a torque law (:attr:`NmpcSettings.w_speed`) and the
+#: weight of the input's moves when the input is the pitch itself (:attr:`NmpcSettings.w_pitch_step`:
+#: an ideal actuator, no lag between the command and the blade). Chosen together on the NREL 5 MW
+#: (PA_Mode 0, the torque schedule of :class:`~.model.TorqueLaw`), 60 s of turbulence at 14 m/s, seed 1,
+#: against the dq plant at 8 blade sections (``python studies/mpc_tuning.py --turbine nrel5mw --wind 14
+#: --t-end 60 --sections 8 --variant s1:nmpc.w_pitch_step=1,nmpc.w_speed=0.01 ...``; the ROSCO-like law
+#: 253 kW power RMS error, 38.4 deg pitch travel, 21.6 MN m tower-base DEL): (step, speed) = (1, 0.01)
+#: 87 kW, 55.0 deg, 17.6 MN m; (3, 0.01) 182 kW, 52.2 deg, 27.2 MN m; (10, 0.01) 254 kW, 48.8 deg,
+#: 31.4 MN m; (1000, 0.01) 1022 kW, 12.2 deg, 18.3 MN m (the rotor held in region 2.5); (1, 0.1)
+#: 135 kW, 298 deg, 13.5 MN m; (30, 0.1) 70.7 kW, 36.0 deg, 15.6 MN m; (100, 0.1) 145 kW, 43.4 deg,
+#: 32.1 MN m
+SPEED_WEIGHT = 0.1
+PITCH_STEP_WEIGHT = 30.0
 
 
 @dataclass(frozen=True)
