@@ -10,6 +10,8 @@ with the file's PA_CornerFreq and PA_Damping, and the actuator's rate limit PC_M
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -183,3 +185,24 @@ def test_below_rated_the_torque_schedule_tracks_the_optimal_tip_speed_ratio(nrel
     assert np.degrees(d["pitch"][-1]) < np.degrees(c.PC_MinPit) + 1.0
     torque = c.VS_Rgn2K * d["generator_speed"][-1] ** 2
     assert d["power"][-1] == pytest.approx(c.VS_GenEff * torque * d["generator_speed"][-1], rel=0.02)
+
+
+def test_the_plan_keeps_the_files_peak_shaving_pitch_floor(nrel, vmodel):
+    """The control model's pitch floor is the DISCON's PS_BldPitchMin at its PS_WindSpeeds (PS_Mode 1).
+    A floor of 6 deg at every wind (above the 12 m/s trim's 3.9 deg): from that trim the plan climbs to
+    it at the rate limit (PC_MaxRat T_s a sample) and stays on or above it; without peak shaving the
+    same solve stays within 1 deg of the trim."""
+    c = nrel.controller
+    assert vmodel.pitch_minimum(np.array(c.PS_WindSpeeds)) == pytest.approx(
+        np.maximum(np.array(c.PS_BldPitchMin), c.PC_MinPit), abs=1e-12)
+    high = replace(vmodel, pitch_floor=((0.0, 30.0), (np.radians(6.0), np.radians(6.0))))
+    x, u = high.steady_state(12.0, power=high.params["rated_power"])
+    plans = {}
+    for shaving in (True, False):
+        mpc = NmpcController(high, NmpcSettings(peak_shaving=shaving))
+        mpc._u_prev = u
+        plans[shaving] = mpc.step(x, 12.0)
+        assert plans[shaving].success
+    reach = np.minimum(np.radians(6.0), u + c.PC_MaxRat * 0.05 * np.arange(1, len(plans[True].plan_u) + 1))
+    assert np.all(plans[True].plan_u >= reach - 1e-8) and np.degrees(plans[True].plan_u[-1]) >= 6.0 - 1e-6
+    assert np.max(np.abs(np.degrees(plans[False].plan_u - u))) < 1.0

@@ -195,6 +195,9 @@ class ControlModel:
         The steady state at rated power at the load shapes' wind (the NMPC's scaling offset).
     torque_law : TorqueLaw or None
         The generator torque law closed in ``ode`` (a torque-commanded generator), or None.
+    pitch_floor : (winds (m/s), pitches (rad)) or None
+        The minimum-pitch schedule of the turbine file's controller (ROSCO's peak shaving,
+        ``PS_Mode`` 1: ``PS_WindSpeeds``, ``PS_BldPitchMin``), or None (:meth:`pitch_minimum`).
     """
 
     model: TurbineModel
@@ -205,6 +208,17 @@ class ControlModel:
     params: dict[str, float] = field(default_factory=dict)
     nominal: np.ndarray | None = None
     torque_law: TorqueLaw | None = None
+    pitch_floor: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+
+    def pitch_minimum(self, wind: np.ndarray) -> np.ndarray:
+        """The lowest pitch (rad) at each ``wind`` (m/s): the pitch range's minimum, raised by the
+        :attr:`pitch_floor` schedule where there is one (interpolated, held beyond its ends), as
+        ROSCO's peak shaving raises its pitch controller's minimum."""
+        wind = np.asarray(wind, dtype=float)
+        lowest = np.full(wind.shape, self.params["pitch_min"])
+        if self.pitch_floor is None:
+            return lowest
+        return np.maximum(lowest, np.interp(wind, *self.pitch_floor))
 
     @property
     def turbine(self) -> Turbine:
@@ -434,4 +448,12 @@ def control_model(turbine: Turbine, surface: AeroSurface | None = None) -> Contr
     params["efficiency"] = efficiency
     params["rated_wind"] = rated_wind(surf, params["rated_power"] / efficiency, pp.pitch_min, params["rated_rotor_speed"])
     return ControlModel(model=model, surface=surf, ode=ode, output=output, energy=energy, params=params,
-                        nominal=op.x[_kept(model)], torque_law=law)
+                        nominal=op.x[_kept(model)], torque_law=law, pitch_floor=_pitch_floor(turbine) if law else None)
+
+
+def _pitch_floor(turbine: Turbine) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
+    """The controller table's peak-shaving schedule (PS_Mode 1), or None."""
+    from ..control import rosco_params_from_turbine
+
+    p = rosco_params_from_turbine(turbine)
+    return (tuple(p.ps_wind_speeds), tuple(p.ps_bld_pitch_min)) if p.ps_mode == 1 else None

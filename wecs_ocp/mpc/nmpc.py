@@ -203,6 +203,12 @@ class NmpcSettings:
         Iteration limit of IPOPT and fatrop.
     tol : float
         IPOPT tolerance (its acceptable tolerance is 1000 times larger, after 2 iterations).
+    peak_shaving : bool
+        Keep a pitch-angle input above the control model's minimum-pitch schedule at each stage's
+        preview wind (:meth:`~.model.ControlModel.pitch_minimum`: the turbine file's ``PS_Mode`` 1
+        tables, which the ROSCO-like baseline applies at its wind estimate), where the rate limit
+        lets the input reach it from the previous one, and take the power reference at that pitch.
+        No effect without a schedule or with a voltage input.
     """
 
     sample_time: float = 0.05
@@ -227,6 +233,7 @@ class NmpcSettings:
     stage_lengths: tuple[int, ...] | None = None
     max_iter: int = 50
     tol: float = 1e-5
+    peak_shaving: bool = True
 
     def __post_init__(self) -> None:
         if not (self.sample_time > 0 and self.horizon_steps >= 2 and 1 <= self.collocation_degree <= 5):
@@ -443,6 +450,8 @@ class NmpcController:
         nodes = np.concatenate([[0], np.cumsum(s.stage_samples)])
         self._next_node = np.searchsorted(nodes, nodes[:-1] + 1, side="right") - 1
         self._nxs = nx + 1                      # the stage state
+        # where each stage's input U_k sits in w (the layout above: X_k, U_{k-1}, points, U_k, S_k)
+        self._input_at = np.arange(N) * (nx * (d + 1) + 3) + nx * (d + 1) + 1
         self._stage = nx + 1 + 2 + nx * d       # variables per stage
         self._gstage = nx + 1 + nx * d + 2 + n_path + n_move     # constraints per stage
         layout = {"N": N, "nx": [nx + 1] * (N + 1), "nu": [nx * d + 2] * N + [0],
@@ -486,11 +495,22 @@ class NmpcController:
         return ca.nlpsol("nmpc_rti", "sqpmethod", nlp, opts), None
 
     # ---- references ----------------------------------------------------------------------------
+    def pitch_floor(self, wind: np.ndarray) -> np.ndarray | None:
+        """The lowest pitch input (rad) at each preview wind, or None where the input has no floor
+        but its range's (:attr:`NmpcSettings.peak_shaving`)."""
+        m = self.model
+        if not (self.settings.peak_shaving and m.pitch_floor is not None and m.pitch_input == "pitch_ref"):
+            return None
+        return m.pitch_minimum(wind)
+
     def power_reference(self, wind: np.ndarray) -> np.ndarray:
-        """min(P_rated, steady electrical power at fine pitch) at each preview wind (W)."""
+        """min(P_rated, steady electrical power at fine pitch, or at the :meth:`pitch_floor`) at
+        each preview wind (W)."""
         p = self.model.params
         sf = self.model.surface
-        c = sf(p["rated_rotor_speed"] * sf.radius / np.asarray(wind, dtype=float), p["pitch_min"])["cp"]
+        floor = self.pitch_floor(wind)
+        beta = p["pitch_min"] if floor is None else floor
+        c = sf(p["rated_rotor_speed"] * sf.radius / np.asarray(wind, dtype=float), beta)["cp"]
         aero = 0.5 * sf.rho * np.pi * sf.radius**2 * np.asarray(wind, dtype=float) ** 3 * c
         return np.minimum(p["rated_power"], p["efficiency"] * aero)   # the model's electrical / aerodynamic power
 
@@ -567,6 +587,10 @@ class NmpcController:
         par = np.concatenate([wind, self.power_reference(wind)])
         lbx, ubx = self._lbx.copy(), self._ubx.copy()
         lbx[:self._nxs] = ubx[:self._nxs] = np.concatenate([(x_est - self._offset) / self._scale, [self._u_prev]])
+        floor = self.pitch_floor(wind)
+        if floor is not None:   # reached from the previous input at the rate limit, one sample's move per stage
+            reach = self._u_prev + self.model.params["pitch_rate_limit"] * s.sample_time * np.arange(1, N + 1)
+            lbx[self._input_at] = np.maximum(lbx[self._input_at], np.minimum(floor, reach))
         w0, lam_x0, lam_g0 = self._initial_guess(x_est, self._u_prev)
         # a warm start can carry a NaN from a failed solve: never hand one to IPOPT
         for label, value in (("initial guess", w0), ("bound multipliers", lam_x0), ("constraint multipliers", lam_g0),
