@@ -14,7 +14,7 @@ from wecs_ocp.linear.modal import mac
 from wecs_ocp.linear.trim import steady_state
 from wecs_ocp.model.structure.blade import blade_modes
 from wecs_ocp.model.turbine import build_model
-from wecs_ocp.parameters import load_turbine
+from wecs_ocp.parameters import load_turbine, with_changes
 
 RPM = np.arange(0.0, 50.01, 5.0)
 
@@ -169,12 +169,18 @@ def test_structural_sweep_refuses_a_wind_and_the_presets_without_a_trim(turbine,
 @pytest.mark.parametrize("name, generator", [("khaouch2016_consistent", None),
                                              pytest.param("nrel5mw", "held", marks=pytest.mark.slow)])
 def test_other_turbines(name, generator):
-    """The consistent variant (gravity, the blades stiffer) and the NREL 5 MW (generator held),
-    parked and at 10 rpm: the rms of the three 1st flap modes' rotating-frame frequencies
-    (collective, FW - 1P, BW + 1P) is the rotating clamped blade's, to 1 %. The rms, because gravity
-    loads the blades axially by their azimuth (the upward one in compression) and splits the three;
-    those axial loads sum to zero over the rotor, and so, to first order, does the change of f^2."""
+    """The consistent variant (gravity, the blades stiffer) and the NREL 5 MW (generator held, its
+    tower a hundred times stiffer), parked and at 10 rpm: the rms of the three 1st flap modes'
+    rotating-frame frequencies (collective, FW - 1P, BW + 1P) is the rotating clamped blade's, to 1 %.
+    The rms, because gravity loads the blades axially by their azimuth (the upward one in
+    compression) and splits the three; those axial loads sum to zero over the rotor, and so, to
+    first order, does the change of f^2. The NREL 5 MW's own tower takes part in its flap modes (its
+    rotor-nacelle mass on a tower whose first modes lie at half the flap frequency: Table 9-1 of
+    Jonkman et al. 2009 has the collective flap 0.6993 Hz against the asymmetric 0.666); stiffened,
+    it leaves them to the rotor, whose clamped blade is the reference."""
     turbine = load_turbine(name)
+    if name == "nrel5mw":
+        turbine = with_changes(turbine, tower={"EI_fa": 100 * turbine.tower.EI_fa, "EI_ss": 100 * turbine.tower.EI_ss})
     model = build_model(turbine, "dq", pitch_input="angle")
     result = campbell_rotor_speed(model, [0.0, 10.0], structural=True, generator=generator, max_frequency_hz=5.0)
     for point in result.points:

@@ -126,16 +126,16 @@ def state_scale(model: ControlModel) -> np.ndarray:
 
 IPOPT_SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 #: the rotor-speed weight of a control model with a torque law (:attr:`NmpcSettings.w_speed`) and the
-#: weight of the input's moves when the input is the pitch itself (:attr:`NmpcSettings.w_pitch_step`:
-#: an ideal actuator, no lag between the command and the blade). Chosen together on the NREL 5 MW
-#: (PA_Mode 0, the torque schedule of :class:`~.model.TorqueLaw`), 60 s of turbulence at 14 m/s, seed 1,
-#: against the dq plant at 8 blade sections (``python studies/mpc_tuning.py --turbine nrel5mw --wind 14
-#: --t-end 60 --sections 8 --variant s1:nmpc.w_pitch_step=1,nmpc.w_speed=0.01 ...``; the ROSCO-like law
-#: 253 kW power RMS error, 38.4 deg pitch travel, 21.6 MN m tower-base DEL): (step, speed) = (1, 0.01)
-#: 87 kW, 55.0 deg, 17.6 MN m; (3, 0.01) 182 kW, 52.2 deg, 27.2 MN m; (10, 0.01) 254 kW, 48.8 deg,
-#: 31.4 MN m; (1000, 0.01) 1022 kW, 12.2 deg, 18.3 MN m (the rotor held in region 2.5); (1, 0.1)
-#: 135 kW, 298 deg, 13.5 MN m; (30, 0.1) 70.7 kW, 36.0 deg, 15.6 MN m; (100, 0.1) 145 kW, 43.4 deg,
-#: 32.1 MN m
+#: weight of the input's moves when the input is the pitch itself (:attr:`NmpcSettings.w_pitch_step`: an
+#: ideal actuator, no lag between the command and the blade). Chosen together on the NREL 5 MW (PA_Mode 0,
+#: the torque schedule of :class:`~.model.TorqueLaw`), 60 s of turbulence at 14 m/s, seed 1, against the dq
+#: plant at 8 blade sections (``python studies/mpc_tuning.py --turbine nrel5mw --wind 14 --t-end 60
+#: --sections 8 --variant s1:nmpc.w_pitch_step=1,nmpc.w_speed=0.01,nmpc.peak_shaving=0 ...``, without the
+#: peak-shaving floor; the ROSCO-like law 253 kW power RMS error, 38.4 deg pitch travel, 21.6 MN m
+#: tower-base DEL): (step, speed) = (1, 0.01) 87 kW, 55.0 deg, 17.6 MN m; (3, 0.01) 182 kW, 52.2 deg, 27.2
+#: MN m; (10, 0.01) 254 kW, 48.8 deg, 31.4 MN m; (1000, 0.01) 1022 kW, 12.2 deg, 18.3 MN m (the rotor held
+#: in region 2.5); (1, 0.1) 135 kW, 298 deg, 13.5 MN m; (30, 0.1) 70.7 kW, 36.0 deg, 15.6 MN m; (100, 0.1)
+#: 145 kW, 43.4 deg, 32.1 MN m
 SPEED_WEIGHT = 0.1
 PITCH_STEP_WEIGHT = 30.0
 
