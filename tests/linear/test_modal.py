@@ -234,8 +234,9 @@ def test_crossings_leave_out_a_track_jumping_across_a_veering(rotor_sweep):
 def test_fine_rotor_speed_sweep_keeps_each_track_on_its_family(dq_angle):
     """With a 1 rpm step (61 points, the veerings resolved over several points) the 1st blade and
     tower tracks are unbroken (but the edge BW at its zero crossing, 28 rpm, where it is a real
-    pair), each blade track dominated by its family at every point, and the tower fore-aft track
-    on a fore-aft-dominated mode wherever there is one below 1.5 Hz."""
+    pair and veers with the tower side-side), each blade track dominated by its family at every
+    point, and the tower fore-aft track on a fore-aft-dominated mode wherever there is one below
+    1.5 Hz."""
     r = campbell_rotor_speed(dq_angle, np.arange(0.0, 60.01, 1.0))
     for family in ("flap", "edge"):
         for kind in ("collective", "BW", "FW"):
@@ -244,8 +245,13 @@ def test_fine_rotor_speed_sweep_keeps_each_track_on_its_family(dq_angle):
             for point in (p for p in r.points if name in p.names):
                 m = point.mode(name)
                 assert max(m.participation, key=m.participation.get) == f"{family} {kind}", (name, point.rotor_speed_rpm)
+    # the side-side track within 3 % of its parked frequency, but where it veers with the edge BW at
+    # that mode's zero crossing (28 rpm: 0.914 against 0.945 Hz parked), within 5 % there
     ss = r.track_values("1st tower side-side")
-    np.testing.assert_allclose(ss, ss[0], rtol=0.03)
+    rpm = np.array([p.rotor_speed_rpm for p in r.points])
+    crossing = np.abs(rpm - 28.0) <= 1.0
+    np.testing.assert_allclose(ss[~crossing], ss[0], rtol=0.03)
+    np.testing.assert_allclose(ss[crossing], ss[0], rtol=0.05)
     for point in r.points:
         dominated = [m for m in point.modes if m.frequency_hz < 1.5
                      and max(m.participation, key=m.participation.get) == "tower fore-aft"]

@@ -15,6 +15,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from wecs_ocp.batch.closed_loop_kind import closed_loop_case
 from wecs_ocp.linear.trim import controlled_trim
 from wecs_ocp.mpc.closed_loop import ClosedLoopSettings, metrics, run_closed_loop
 from wecs_ocp.mpc.model import control_model
@@ -199,10 +200,27 @@ def test_the_plan_keeps_the_files_peak_shaving_pitch_floor(nrel, vmodel):
     x, u = high.steady_state(12.0, power=high.params["rated_power"])
     plans = {}
     for shaving in (True, False):
-        mpc = NmpcController(high, NmpcSettings(peak_shaving=shaving))
+        mpc = NmpcController(high, NmpcSettings(horizon_steps=10, peak_shaving=shaving))
         mpc._u_prev = u
         plans[shaving] = mpc.step(x, 12.0)
         assert plans[shaving].success
     reach = np.minimum(np.radians(6.0), u + c.PC_MaxRat * 0.05 * np.arange(1, len(plans[True].plan_u) + 1))
     assert np.all(plans[True].plan_u >= reach - 1e-8) and np.degrees(plans[True].plan_u[-1]) >= 6.0 - 1e-6
     assert np.max(np.abs(np.degrees(plans[False].plan_u - u))) < 1.0
+
+
+@pytest.mark.slow
+def test_the_mpc_beats_the_rosco_like_law_in_turbulence(nrel):
+    """One run of the closed-loop study (docs/mpc.md), by its own case function: 60 s of turbulence at
+    18 m/s (seed 1, TI 0.14) against the dq plant at 8 blade sections, the MPC (IPOPT, degree 2, EKF,
+    persistence) against the ROSCO-like law of the file's DISCON: the validation's targets, power RMS
+    error at least 30 % lower, tower-base DEL at least 10 % lower, no more pitch travel (measured
+    57.6 / 107.0 kW, 11.4 / 22.6 MN m, 35.0 / 40.1 deg). About 10 CPU-minutes."""
+    settings = {"mean_wind": 18.0, "t_end": 60.0, "ti": 0.14, "plant": "dq", "sections": 8, "horizon_steps": 40,
+                "collocation_degree": 2, "dynamic_inflow": "none", "dynamic_stall": "none", "gravity": "file",
+                "full_field": False, "series": False}
+    mpc, law = (closed_loop_case(nrel, {**settings, "controller": c}, 1) for c in ("mpc", "baseline"))
+    assert law["law"] == "rosco"
+    assert mpc["power_rms_error_w"] < 0.7 * law["power_rms_error_w"]
+    assert mpc["tower_base_del_nm"] < 0.9 * law["tower_base_del_nm"]
+    assert mpc["pitch_travel_deg"] <= law["pitch_travel_deg"]
