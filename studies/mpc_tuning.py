@@ -51,7 +51,8 @@ def parse_variant(text: str) -> tuple[str, dict[str, float], dict[str, float]]:
     from wecs_ocp.mpc.estimator import EkfSettings
     from wecs_ocp.mpc.nmpc import NmpcSettings
     label, _, body = text.partition(":")
-    known = {"nmpc": {f.name for f in fields(NmpcSettings)}, "ekf": {f.name for f in fields(EkfSettings)}}
+    known = {"nmpc": {f.name: f.type for f in fields(NmpcSettings)}, "ekf": {f.name: f.type for f in fields(EkfSettings)}}
+    cast = {"int": int, "bool": lambda v: bool(float(v))}
     changes: dict[str, dict[str, float]] = {"nmpc": {}, "ekf": {}}
     for item in filter(None, body.split(",")):
         key, eq, value = item.partition("=")
@@ -61,7 +62,7 @@ def parse_variant(text: str) -> tuple[str, dict[str, float], dict[str, float]]:
                              f"field of its settings (nmpc: {', '.join(sorted(known['nmpc']))}; "
                              f"ekf: {', '.join(sorted(known['ekf']))})")
         try:
-            changes[group][name] = float(value)
+            changes[group][name] = cast.get(known[group][name], float)(value)   # whole numbers for int fields
         except ValueError:
             raise ValueError(f"--variant '{text}': the value of {key} must be a number, got '{value}'") from None
     return label.strip() or "default", changes["nmpc"], changes["ekf"]

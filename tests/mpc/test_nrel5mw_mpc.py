@@ -196,7 +196,8 @@ def test_the_plan_keeps_the_files_peak_shaving_pitch_floor(nrel, vmodel):
     c = nrel.controller
     assert vmodel.pitch_minimum(np.array(c.PS_WindSpeeds)) == pytest.approx(
         np.maximum(np.array(c.PS_BldPitchMin), c.PC_MinPit), abs=1e-12)
-    high = replace(vmodel, pitch_floor=((0.0, 30.0), (np.radians(6.0), np.radians(6.0))))
+    six = (np.radians(6.0), np.radians(6.0))
+    high = replace(vmodel, rosco=replace(vmodel.rosco, ps_wind_speeds=(0.0, 30.0), ps_bld_pitch_min=six))
     x, u = high.steady_state(12.0, power=high.params["rated_power"])
     plans = {}
     for shaving in (True, False):

@@ -18,11 +18,12 @@ from .rosco import (
                     RoscoParams,
                     RoscoState,
                     check_supported,
+                    minimum_pitch,
                     rosco_initial_state,
                     rosco_params_from_discon,
                     rosco_step,
 )
 
 __all__ = ["RoscoCommand", "RoscoController", "RoscoMeasurement", "RoscoParams", "RoscoState", "SampledLoop",
-           "check_supported", "read_discon", "rosco_initial_state", "rosco_params_from_discon", "rosco_params_from_turbine",
-           "rosco_step", "sampled_loop"]
+           "check_supported", "minimum_pitch", "read_discon", "rosco_initial_state", "rosco_params_from_discon",
+           "rosco_params_from_turbine", "rosco_step", "sampled_loop"]

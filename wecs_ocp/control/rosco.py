@@ -307,11 +307,14 @@ def _shift(p: RoscoParams, pitch: float, pitch_min: float, power: float) -> floa
                            - (p.vs_rt_pwr - power) / p.vs_rt_pwr * p.ss_pc_gain)
 
 
-def _pitch_min(p: RoscoParams, wind_f: float) -> float:
-    """The pitch controller's minimum (peak shaving with ``PS_Mode`` = 1) (rad)."""
+def minimum_pitch(p: RoscoParams, wind: float | np.ndarray) -> float | np.ndarray:
+    """The pitch controller's minimum (rad) at the estimated ``wind`` (m/s, a number or an array):
+    ``PC_FinePit``, raised by peak shaving with ``PS_Mode`` = 1 (``PS_BldPitchMin`` over
+    ``PS_WindSpeeds``, interpolated, held beyond the table's ends)."""
     if p.ps_mode == 0:
-        return p.pc_fine_pit
-    return max(float(np.interp(wind_f, p.ps_wind_speeds, p.ps_bld_pitch_min)), p.pc_fine_pit)
+        return np.full(np.shape(wind), p.pc_fine_pit) if np.ndim(wind) else p.pc_fine_pit
+    floor = np.maximum(np.interp(wind, p.ps_wind_speeds, p.ps_bld_pitch_min), p.pc_fine_pit)
+    return floor if np.ndim(wind) else float(floor)
 
 
 def rosco_initial_state(p: RoscoParams, m: RoscoMeasurement) -> RoscoState:
@@ -326,7 +329,7 @@ def rosco_initial_state(p: RoscoParams, m: RoscoMeasurement) -> RoscoState:
     check_supported(p)
     order = p.f_lpf_type
     vs_ref = clip(_tsr_speed(p, m.wind_speed, m.electrical_power), p.vs_min_om_spd, p.vs_ref_spd)
-    pc_min = _pitch_min(p, m.wind_speed)
+    pc_min = minimum_pitch(p, m.wind_speed)
     ss = _shift(p, m.pitch, pc_min, m.electrical_power)
     region3 = m.pitch >= pc_min + p.pc_switch
     return RoscoState(
@@ -391,7 +394,7 @@ def _pitch(p: RoscoParams, s: RoscoState, pc_ref: float, dt: float) -> RoscoStat
     kp = float(np.interp(s.pitch_tf, p.pc_gs_angles, p.pc_gs_kp))
     ki = float(np.interp(s.pitch_tf, p.pc_gs_angles, p.pc_gs_ki))
     command, i_pc = pi_step(pc_ref - s.gen_speed_f, s.i_pc, kp, ki, s.pc_min_pit, p.pc_max_pit, dt)
-    pc_min = _pitch_min(p, s.we_vw_f)
+    pc_min = minimum_pitch(p, s.we_vw_f)
     command = rate_limit(clip(command, pc_min, p.pc_max_pit), s.pitch, p.pc_min_rat, p.pc_max_rat, dt)
     return replace(s, i_pc=i_pc, pc_min_pit=pc_min, pitch=clip(command, p.pc_min_pit, p.pc_max_pit))
 

@@ -12,8 +12,8 @@ generator the ROSCO-like law of the turbine file's ``[controller]``
 (:class:`~wecs_ocp.control.RoscoController`, ``"rosco"``: torque and collective pitch, its wind
 the plant's hub wind as ROSCO's ``WE_Mode`` 0 reads it). With a torque-commanded generator the MPC
 commands the pitch reference and the generator torque follows the control model's torque law
-(:class:`~.model.TorqueLaw`, the static schedule of regions 1.5 to 3) at the measured generator speed, held over the
-sample. A variable-speed plant starts from its controlled trim at the first wind sample.
+(:class:`~.model.TorqueLaw`, the static schedule of regions 1.5 to 3) at the measured generator
+speed, held over the sample. A variable-speed plant starts from its controlled trim at the first wind sample.
 
 The full plant's physics beyond the section BEM in the hub wind (:class:`PlantOptions`): Øye's
 dynamic inflow and dynamic stall on every section, gravity on the blade sections as they turn

@@ -32,8 +32,8 @@ law without the actuator's clips, or the ideal actuator's pitch the reference it
 keeps the pitch range and the rate limit by its constraints, as it keeps the DC servo's); its
 generator torque command follows the torque schedule of the turbine file's ``[controller]``
 (:class:`TorqueLaw`: regions 1.5 to 3, the NREL 5 MW baseline's static schedule), closed inside
-``ode`` so that the NMPC predicts the torque the turbine will apply. The steady state is then the controlled trim
-(:func:`wecs_ocp.linear.trim.controlled_trim`), where the law gives the trim's torque.
+``ode`` so that the NMPC predicts the torque the turbine will apply. The steady state is then the
+controlled trim (:func:`wecs_ocp.linear.trim.controlled_trim`), where the law gives the trim's torque.
 """
 from __future__ import annotations
 
@@ -44,6 +44,7 @@ import casadi as ca
 import control
 import numpy as np
 
+from ..control import RoscoParams, minimum_pitch, rosco_params_from_turbine
 from ..errors import ModelError, ParameterError, TrimError
 from ..linear.linearize import linearize
 from ..linear.surface import cached_surface, rated_wind
@@ -123,8 +124,6 @@ class TorqueLaw:
                                  "torque schedule of the turbine file's [controller] table (ROSCO's VS_ConstPower, "
                                  "VS_RtPwr, VS_GenEff, VS_RtTq, VS_MaxTq, VS_MinTq, VS_Rgn2K, VS_MinOMSpd, VS_RefSpd); "
                                  "the file has none")
-        from ..control import rosco_params_from_turbine
-
         p = rosco_params_from_turbine(turbine)
         return cls(constant_power=bool(p.vs_const_power), rated_power=p.vs_rt_pwr, efficiency=p.vs_gen_eff,
                    rated_torque=p.vs_rt_tq, max_torque=p.vs_max_tq, min_torque=p.vs_min_tq, k=p.vs_rgn2k,
@@ -195,9 +194,9 @@ class ControlModel:
         The steady state at rated power at the load shapes' wind (the NMPC's scaling offset).
     torque_law : TorqueLaw or None
         The generator torque law closed in ``ode`` (a torque-commanded generator), or None.
-    pitch_floor : (winds (m/s), pitches (rad)) or None
-        The minimum-pitch schedule of the turbine file's controller (ROSCO's peak shaving,
-        ``PS_Mode`` 1: ``PS_WindSpeeds``, ``PS_BldPitchMin``), or None (:meth:`pitch_minimum`).
+    rosco : RoscoParams or None
+        The turbine file's controller as the ROSCO-like law reads it (with a torque law), whose
+        pitch minimum :meth:`pitch_minimum` applies; or None.
     """
 
     model: TurbineModel
@@ -208,17 +207,14 @@ class ControlModel:
     params: dict[str, float] = field(default_factory=dict)
     nominal: np.ndarray | None = None
     torque_law: TorqueLaw | None = None
-    pitch_floor: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+    rosco: RoscoParams | None = None
 
     def pitch_minimum(self, wind: np.ndarray) -> np.ndarray:
-        """The lowest pitch (rad) at each ``wind`` (m/s): the pitch range's minimum, raised by the
-        :attr:`pitch_floor` schedule where there is one (interpolated, held beyond its ends), as
-        ROSCO's peak shaving raises its pitch controller's minimum."""
-        wind = np.asarray(wind, dtype=float)
-        lowest = np.full(wind.shape, self.params["pitch_min"])
-        if self.pitch_floor is None:
-            return lowest
-        return np.maximum(lowest, np.interp(wind, *self.pitch_floor))
+        """The lowest pitch (rad) at each ``wind`` (m/s): the pitch range's minimum, raised to the
+        controller's minimum where there is one (:func:`~wecs_ocp.control.minimum_pitch`: ROSCO's
+        peak shaving, ``PS_Mode`` 1)."""
+        lowest = np.full(np.shape(wind), self.params["pitch_min"])
+        return lowest if self.rosco is None else np.maximum(lowest, minimum_pitch(self.rosco, np.asarray(wind, float)))
 
     @property
     def turbine(self) -> Turbine:
@@ -448,12 +444,4 @@ def control_model(turbine: Turbine, surface: AeroSurface | None = None) -> Contr
     params["efficiency"] = efficiency
     params["rated_wind"] = rated_wind(surf, params["rated_power"] / efficiency, pp.pitch_min, params["rated_rotor_speed"])
     return ControlModel(model=model, surface=surf, ode=ode, output=output, energy=energy, params=params,
-                        nominal=op.x[_kept(model)], torque_law=law, pitch_floor=_pitch_floor(turbine) if law else None)
-
-
-def _pitch_floor(turbine: Turbine) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
-    """The controller table's peak-shaving schedule (PS_Mode 1), or None."""
-    from ..control import rosco_params_from_turbine
-
-    p = rosco_params_from_turbine(turbine)
-    return (tuple(p.ps_wind_speeds), tuple(p.ps_bld_pitch_min)) if p.ps_mode == 1 else None
+                        nominal=op.x[_kept(model)], torque_law=law, rosco=rosco_params_from_turbine(turbine) if law else None)

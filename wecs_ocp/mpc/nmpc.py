@@ -499,7 +499,7 @@ class NmpcController:
         """The lowest pitch input (rad) at each preview wind, or None where the input has no floor
         but its range's (:attr:`NmpcSettings.peak_shaving`)."""
         m = self.model
-        if not (self.settings.peak_shaving and m.pitch_floor is not None and m.pitch_input == "pitch_ref"):
+        if not (self.settings.peak_shaving and m.rosco is not None and m.pitch_input == "pitch_ref"):
             return None
         return m.pitch_minimum(wind)
 
