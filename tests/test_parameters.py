@@ -65,6 +65,8 @@ def edited(pattern, repl, count=1):
      r"\[turbine.n_blades\] unknown field 'colour'"),
     (r'^(air_density = \{ value = 1\.225, unit = "kg/m\^3"), source = "Table A1 \(rho\)" \}', r"\1 }",
      r"\[environment.air_density\] missing 'source'"),
+    (r'^principal_axes = "rotor-plane"', 'principal_axes = "otor-plane"',
+     r"blade.principal_axes: 'otor-plane' is not a frame of the bending stiffness"),
 ])
 def test_validation_messages(tmp_path, pattern, repl, expect):
     path = write(tmp_path, edited(pattern, repl))

@@ -148,7 +148,10 @@ def build_table(path: str, name: str, table: Any, cls: type, schema: int) -> tup
         raise fail(path, name, f"expected a table [{name}], got {table!r}")
     values, assumptions = read_entries(path, name, table, file_fields(cls, schema), schema)
     check_lengths(path, name, values, cls)
-    return cls(**values), assumptions
+    try:
+        return cls(**values), assumptions
+    except ParameterError as exc:   # the dataclass's own check (a value out of its set): name the file
+        raise ParameterError(f"{path}: {exc}") from None
 
 
 def read_entries(path: str, name: str, table: dict[str, Any], specs: dict[str, dict[str, Any]], schema: int,
