@@ -1,4 +1,10 @@
 import os
+
+# One BLAS thread per test process, set before numpy loads OpenBLAS: the parallel run has a process
+# per core, and OpenBLAS's own threads beside them contend (scipy.linalg.eig of a 480 x 480 matrix
+# took 0.19 s on one thread and 14.5 s on two, with the other core busy).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 from pathlib import Path
 
 import numpy as np

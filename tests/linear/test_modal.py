@@ -56,6 +56,26 @@ def test_parked_tower_couples_with_the_blades_and_the_frequencies_interlace(turb
     assert hi / lo < 1.25
 
 
+def test_parked_cyclic_modes_are_named_by_frequency_not_by_rounding(dq_voltage):
+    """Parked, the cyclic blade modes are standing waves (whirl at rounding level, of either sign),
+    named BW and FW by frequency as the spinning rotor's modes they continue into: the same names
+    at the same frequencies with the states in reverse order, which changes LAPACK's rounding."""
+    lin = mbc3(linearize(steady_state(dq_voltage, 0.01, 0.0, rotor_speed=0.0), outputs=[]), 0.0, 0.0)
+    order = np.arange(lin.nstates)[::-1]
+    reverse = modal_analysis(np.asarray(lin.A)[np.ix_(order, order)], states=[lin.state_signals[i] for i in order],
+                             rotor_speed_rpm=0.0)
+
+    def cyclic(ma):
+        return {m.name: m for m in ma.oscillatory() if m.family.split()[0] in ("flap", "edge")
+                and m.family.endswith(("BW", "FW")) and m.frequency_hz < 1.5}
+
+    a, b = cyclic(modal_analysis(lin, rotor_speed_rpm=0.0)), cyclic(reverse)
+    assert set(a) == set(b) and {"1st flap BW", "1st flap FW", "1st edge BW", "1st edge FW", "2nd edge FW"} <= set(a)
+    for name, m in a.items():
+        assert abs(m.whirl) < 1e-6 and b[name].frequency_hz == pytest.approx(m.frequency_hz, rel=1e-7), name
+    assert a["1st edge BW"].frequency_hz < a["1st edge FW"].frequency_hz   # split by the hub's coupling (0.405 / 0.406 Hz)
+
+
 @pytest.mark.parametrize("rpm, measured_hz", [(20.0, 0.68537), (40.0, 1.35899), (60.0, 2.03018)])
 def test_flapwise_frequency_rises_with_rotor_speed_as_the_component_predicts(turbine, dq_voltage, rpm, measured_hz):
     """The forward-whirl flap mode sits at f_rot + Omega in the fixed frame, f_rot the rotating

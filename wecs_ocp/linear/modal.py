@@ -34,6 +34,8 @@ whirl always lies above 1P (at f_rot + 1P), so the rule is exact for an MBC3 mod
 Names: the dominant group with its whirl, and an ordinal by frequency within that family
 ("1st tower fore-aft", "1st flap BW", "2nd edge FW", "1st drivetrain torsion", "1st generator
 electrical"). Without MBC (blade-numbered states) a blade family is only "flap", "edge", ...
+Parked, the cyclic modes are standing waves whose whirl is rounding: a family's are named BW, FW,
+BW, ... by frequency, the order of the spinning rotor's modes they continue into.
 
 Tracking (:func:`track_modes`) runs from the last point of a sweep backwards: sweeps end where
 the modes are best separated (the highest rotor speed) and begin where they may be degenerate
@@ -109,6 +111,9 @@ REPEATED_TOL = 1e-5
 #: Tracking cost of pairing a mode whose family differs from the track's majority family: above 1 - MAC (at most 1)
 #: plus the frequency term across a veering, a track changes family only where its own has no continuation.
 FAMILY_WEIGHT = 2.0
+#: Parked (rotor speed 0), a cyclic mode with |whirl| below this is a standing wave: its direction
+#: is rounding, and :func:`_parked_names` names it.
+STANDING_WHIRL = 1e-6
 #: A pairing below min_mac is allowed within one family up to this frequency ratio (an octave): across a veering,
 #: whose gap reaches 32 % in the turbine's rotor-speed sweep, plus the slope of the line over a coarse step (the 1st
 #: flap collective: 0.80 Hz at 50 rpm, 1.15 Hz at 60 rpm).
@@ -273,7 +278,30 @@ def _classify(lam: np.ndarray, V: np.ndarray, W: np.ndarray, groups: _Groups, om
         dominant = max(part, key=lambda k: part[k])
         whirl = next((float(whirl_all[g][j]) for g in whirl_all if dominant in (f"{g} BW", f"{g} FW")), 0.0)
         out.append((dominant, whirl, part))
+    if omega == 0:
+        out = _parked_names(lam, out)
     return out, np.sqrt(P) * np.exp(1j * np.angle(V))
+
+
+def _parked_names(lam: np.ndarray, info: list[tuple[str, float, dict[str, float]]]
+                  ) -> list[tuple[str, float, dict[str, float]]]:
+    """Parked, the cyclic modes of a family are standing waves (yaw- and tilt-like patterns; no
+    whirl to better than rounding, :data:`STANDING_WHIRL`), and their BW or FW name would be the
+    rounding's. They are named as the spinning rotor's modes they continue into: as the rotor
+    speed goes to zero the BW branch, at f_rot - 1P in the fixed frame, is the lower of a pair, so
+    by frequency the standing modes of a family are BW, FW, BW, FW, ..."""
+    out = list(info)
+    standing: dict[str, list[int]] = {}
+    for j, (name, whirl, _) in enumerate(info):
+        if name.endswith((" BW", " FW")) and abs(whirl) < STANDING_WHIRL:
+            standing.setdefault(name[:-3], []).append(j)
+    for family, modes in standing.items():
+        for rank, j in enumerate(sorted(modes, key=lambda i: lam[i].imag)):
+            name, whirl, part = info[j]
+            label = f"{family} {'BW' if rank % 2 == 0 else 'FW'}"
+            share = part.pop(name)
+            out[j] = (label, whirl, {**part, label: share})
+    return out
 
 
 def _mode(name: str, ev: complex, family: str, whirl: float, part: dict[str, float]) -> Mode:
