@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from wecs_ocp.errors import ParameterError
-from wecs_ocp.integrator import dae_integrator
+from wecs_ocp.integrator import ArrayCall, dae_integrator
 from wecs_ocp.model.assembly import Link, assemble
 from wecs_ocp.model.component import Signal
 from wecs_ocp.model.drivetrain.testbench import rotor_inertia
@@ -73,3 +73,23 @@ def test_linear_solvers_give_the_analytic_response(turbine, rotor, linear_solver
     w = np.array(F(x0=1.0, p=[2.0e5])["xf"]).ravel()
     expected = ramp_response(grid, 1.0, 2.0e5, 0.0, rigid_rotor_inertia(turbine), turbine.hub.damping)
     np.testing.assert_allclose(w, expected, rtol=1e-7)
+
+
+def test_array_call_gives_the_analytic_response_and_each_calls_own_counters(turbine, rotor):
+    """On numpy arrays through the function's buffer: the ramp response as above, the outputs in the
+    integrator's shape, and each call's evaluation counters its own (the buffer's memory sums them)."""
+    grid = np.array([5.0, 50.0, 400.0])
+    F = dae_integrator(rotor, grid, lambda tau, p: ca.vertcat(p[0] + p[1] * tau, 0.0), 2, rtol=1e-10, atol=1e-10,
+                       quadratures=True)
+    call = ArrayCall(F, ("x0", "p"), ("xf", "qf"))
+    plain = F(x0=1.0, p=[2.0e5, 300.0])
+    plain_stats = F.stats()
+    for _ in range(2):
+        out = call(x0=1.0, p=np.array([2.0e5, 300.0]))
+        assert out["xf"].shape == (1, 3) and out["qf"].shape == (3, 3)
+        np.testing.assert_allclose(out["xf"].ravel(), ramp_response(grid, 1.0, 2.0e5, 300.0, rigid_rotor_inertia(turbine),
+                                                                    turbine.hub.damping), rtol=1e-7)
+        np.testing.assert_array_equal(out["qf"], np.array(plain["qf"]))
+        stats = call.stats()
+        for key in ("nsteps", "n_call_daeF", "n_call_jacF"):
+            assert stats[key] == plain_stats[key] > 0, key

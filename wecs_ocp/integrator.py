@@ -171,3 +171,45 @@ def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs:
     if idas:
         opts["calc_ic"] = True
     return ca.integrator(name, "idas" if idas else "cvodes", spec, 0.0, times.tolist(), opts)
+
+
+_CUMULATIVE = ("n_call_", "t_wall_", "t_proc_")   # a function's own counters, summed over a buffer's calls
+
+
+class ArrayCall:
+    """A CasADi function called on numpy arrays through its FunctionBuffer, with no DM between:
+    converting a 164 x 1000 DM to numpy costs about 11 ms (element by element), more than IDAS
+    takes for a second of the ``dq`` model. ``inputs`` and ``outputs`` are the names used; an input
+    not named is zero, an output not named is not computed. A failure raises the RuntimeError
+    CasADi raises on a call (the integrator's message, an interrupt)."""
+
+    def __init__(self, fn: ca.Function, inputs: Sequence[str], outputs: Sequence[str]) -> None:
+        self.fn = fn
+        self._buf, self._trigger = fn.buffer()
+        self._totals: dict[str, float] = {}
+        self._stats: dict[str, float] = {}
+        self._ins = {n: np.zeros(fn.nnz_in(n)) for n in inputs}
+        self._outs = {n: np.zeros(fn.nnz_out(n)) for n in outputs}
+        for n, a in self._ins.items():
+            self._buf.set_arg(fn.index_in(n), memoryview(a))
+        for n, a in self._outs.items():
+            self._buf.set_res(fn.index_out(n), memoryview(a))
+
+    def __call__(self, **args: np.ndarray | float) -> dict[str, np.ndarray]:
+        """The named outputs (fresh arrays of the outputs' shapes) at the named inputs (any shape of their size)."""
+        for n, v in args.items():
+            self._ins[n][:] = np.asarray(v, dtype=float).ravel(order="F")
+        self._trigger()
+        if self._buf.ret() != 0:   # type: ignore[attr-defined]
+            raise RuntimeError(f"{self.fn.name()}: the evaluation failed")
+        now = self._buf.stats()   # type: ignore[attr-defined]
+        self._stats = {k: v - self._totals.get(k, 0) if k.startswith(_CUMULATIVE) else v for k, v in now.items()}
+        self._totals = {k: v for k, v in now.items() if k.startswith(_CUMULATIVE)}
+        return {n: a.reshape(self.fn.size_out(n), order="F").copy() for n, a in self._outs.items()}
+
+    def stats(self) -> dict:
+        """The statistics of the last call (an integrator's counters). The buffer's memory keeps its
+        evaluation counters and timers (``n_call_*``, ``t_wall_*``, ``t_proc_*``) over calls, which
+        a plain call starts afresh: they are given here as the last call's share."""
+        return self._stats
+

@@ -27,13 +27,14 @@ import numpy as np
 
 from .errors import Interrupted, ParameterError, SimulationError, is_interrupt, sigint_received
 from .guards import check_finite
-from .integrator import compiled_parts, dae_integrator
+from .integrator import ArrayCall, compiled_parts, dae_integrator
 from .model.assembly import Dae
 from .results import TimeSeries
 from .wind import WindSeries
 
 InputSpec = float | WindSeries | ca.Function
 _BLOCK = 1000   # output times evaluated at once when the results are collected (building a map costs more than linear time)
+_REPORTED = ("u", "y", "bounded", "energy")   # the report's outputs at each output time
 #: IDAS's counters summed over the chunks into the results' metadata: steps, evaluations of the
 #: residual (the quadratures' integrands too, a separate evaluation) and of its Jacobian, and
 #: the wall time spent in them (s).
@@ -114,6 +115,32 @@ def _input_function(dae: Dae, inputs: Mapping[str, InputSpec], held: tuple[str, 
     return ca.Function("inputs", [t, h], [ca.vertcat(*exprs) if exprs else ca.MX(0, 1)])
 
 
+class _Columns:
+    """Arrays with one column per output time, kept as the blocks the chunks give them in (no
+    Python per output time); :meth:`drop` forgets the last times (a run that left a bound)."""
+
+    def __init__(self, count: int) -> None:
+        self.blocks: list[list[np.ndarray]] = [[] for _ in range(count)]
+
+    def add(self, *columns: np.ndarray) -> None:
+        for blocks, c in zip(self.blocks, columns, strict=True):
+            blocks.append(c)
+
+    def drop(self, count: int) -> None:
+        """Forgets the last ``count`` times."""
+        while count > 0:
+            last = self.blocks[0][-1].shape[1]
+            for blocks in self.blocks:
+                if last <= count:
+                    blocks.pop()
+                else:
+                    blocks[-1] = blocks[-1][:, :last - count]
+            count -= min(last, count)
+
+    def arrays(self) -> list[np.ndarray]:
+        return [np.hstack(blocks) for blocks in self.blocks]
+
+
 class _Report:
     """The inputs, the kept outputs, the bounded quantities and the stored energy at the output
     times, evaluated a chunk at a time as the run goes (on both cores), so that the bounds and the
@@ -126,57 +153,38 @@ class _Report:
         y, e = parts["wecs_report"](t, x, z, u) if parts is not None else dae.report_function(t, x, z, u, ca.MX(0, 1))
         rows = _named_rows(dae, x, y, bounded, "bound")
         outs = [u, y[keep] if keep else ca.MX(0, 1), ca.vertcat(*rows) if rows else ca.MX(0, 1), e]
-        self.fn = ca.Function("report", [t, x, z, h], [ca.densify(o) for o in outs])
-        self.sizes = (dae.n_u, len(keep), len(bounded), 1)
-        self.blocks: list[list[np.ndarray]] = [[], [], [], []]   # u, y, bounded, energy; one column per time
-        # per block length, a map built once (a map costs more than linear time) and called through
-        # CasADi's FunctionBuffer on numpy arrays (no conversion of DM to numpy element by element)
-        self._maps: dict[int, tuple[ca.Function, object, Callable[[], None], list[np.ndarray], list[np.ndarray]]] = {}
+        self.fn = ca.Function("report", [t, x, z, h], [ca.densify(o) for o in outs], ["t", "x", "z", "h"], _REPORTED)
+        self.columns = _Columns(len(_REPORTED))
+        self._maps: dict[int, ArrayCall] = {}   # per block length, a map built once (a map costs more than linear time)
 
     def _evaluate(self, t: np.ndarray, X: np.ndarray, Z: np.ndarray, H: np.ndarray) -> list[np.ndarray]:
         m = len(t)
         if m not in self._maps:
-            fn = self.fn.map(m, "thread", 2)
-            buf, trigger = fn.buffer()
-            ins = [np.zeros(fn.nnz_in(i)) for i in range(fn.n_in())]
-            outs = [np.zeros(fn.nnz_out(i)) for i in range(fn.n_out())]
-            for i, a in enumerate(ins):
-                buf.set_arg(i, memoryview(a))
-            for i, a in enumerate(outs):
-                buf.set_res(i, memoryview(a))
-            self._maps[m] = (fn, buf, trigger, ins, outs)
-        fn, buf, trigger, ins, outs = self._maps[m]
-        for a, v in zip(ins, (t.reshape(1, -1), X, Z, H), strict=True):
-            a[:] = np.asarray(v, dtype=float).ravel(order="F")
-        trigger()
-        if buf.ret() != 0:   # type: ignore[attr-defined]
+            self._maps[m] = ArrayCall(self.fn.map(m, "thread", 2), ("t", "x", "z", "h"), _REPORTED)
+        try:
+            out = self._maps[m](t=t, x=X, z=Z, h=H)
+        except RuntimeError:
             raise SimulationError(f"the outputs cannot be evaluated between t = {t[0]:.4g} s and t = {t[-1]:.4g} s "
-                                  "(a block of the model failed there)")
-        return [a.reshape(m, size).T.copy() for a, size in zip(outs, self.sizes, strict=True)]
+                                  "(a block of the model failed there)") from None
+        return [out[n] for n in _REPORTED]
 
     def add(self, t: np.ndarray, X: np.ndarray, Z: np.ndarray, H: np.ndarray) -> np.ndarray:
         """Evaluates the times ``t`` (states, algebraic variables, held inputs as columns); returns the bounded rows."""
-        first = len(self.blocks[3])
+        bounded = []
         for a in range(0, len(t), _BLOCK):
             b = min(len(t), a + _BLOCK)
-            for blocks, v in zip(self.blocks, self._evaluate(t[a:b], X[:, a:b], Z[:, a:b], H[:, a:b]), strict=True):
-                blocks.append(v)
-        return np.hstack(self.blocks[2][first:])
+            values = self._evaluate(t[a:b], X[:, a:b], Z[:, a:b], H[:, a:b])
+            self.columns.add(*values)
+            bounded.append(values[2])
+        return np.hstack(bounded)
 
     def drop(self, count: int) -> None:
         """Forgets the last ``count`` times."""
-        while count > 0:
-            last = self.blocks[3][-1].shape[1]
-            for blocks in self.blocks:
-                if last <= count:
-                    blocks.pop()
-                else:
-                    blocks[-1] = blocks[-1][:, :last - count]
-            count -= min(last, count)
+        self.columns.drop(count)
 
     def arrays(self) -> list[np.ndarray]:
         """u, y, the bounded rows and the energy, one column per time."""
-        return [np.hstack(blocks) for blocks in self.blocks]
+        return self.columns.arrays()
 
 
 def _named_rows(dae: Dae, x: ca.MX, y: ca.MX, names: list[str], what: str) -> list[ca.MX]:
@@ -277,13 +285,14 @@ def simulate(dae: Dae, t_end: float, x0: np.ndarray, inputs: Mapping[str, InputS
     check = _BoundCheck(bounds) if bounds else None
 
     # one integrator over a chunk of `per` output steps; parameters: the chunk's start time, the held inputs
-    integrators: dict[int, ca.Function] = {}
+    integrators: dict[int, ArrayCall] = {}
 
-    def integrator(steps: int) -> ca.Function:   # at most two: full chunks and the last one
+    def integrator(steps: int) -> ArrayCall:   # at most two: full chunks and the last one
         if steps not in integrators:
-            integrators[steps] = dae_integrator(dae, dt * np.arange(1, steps + 1), lambda tau, p: u_of_t(p[0] + tau, p[1:]),
-                                                1 + len(held), rtol=opts.rtol, atol=opts.atol, max_step=opts.max_step,
-                                                quadratures=True, solver="idas", name="sim", compiled=opts.compiled)
+            F = dae_integrator(dae, dt * np.arange(1, steps + 1), lambda tau, p: u_of_t(p[0] + tau, p[1:]),
+                               1 + len(held), rtol=opts.rtol, atol=opts.atol, max_step=opts.max_step,
+                               quadratures=True, solver="idas", name="sim", compiled=opts.compiled)
+            integrators[steps] = ArrayCall(F, ("x0", "z0", "p"), ("xf", "zf", "qf"))
         return integrators[steps]
     stats = dict.fromkeys(_STATS, 0.0)
 
@@ -293,57 +302,52 @@ def simulate(dae: Dae, t_end: float, x0: np.ndarray, inputs: Mapping[str, InputS
     keep = [i for i in distinct_outputs(dae) if outputs is None or dae.output_names[i] in outputs]
     report = _Report(dae, u_of_t, len(held), keep, [b.name for b in bounds], parts)
 
-    rows_x, rows_z, rows_h, times, quads = [x0], [z0], [hk], [grid[0]], [np.zeros(3)]
-    xk, zk, qk = x0, z0, np.zeros(3)
+    columns = _Columns(4)   # time, states, algebraic variables, energy quadratures
+    columns.add(grid[:1].reshape(1, 1), x0.reshape(-1, 1), z0.reshape(-1, 1), np.zeros((3, 1)))
+    xk, zk, qk, t_last = x0, z0, np.zeros(3), float(grid[0])
     k = 0
     wall = time.perf_counter()
     report.add(grid[:1], x0.reshape(-1, 1), z0.reshape(-1, 1), hk.reshape(-1, 1))
 
     def partial() -> TimeSeries:
-        return _collect(dae, report, times, rows_x, rows_z, quads, wall, complete=False, keep=keep, extra=info())
+        return _collect(dae, report, columns, wall, complete=False, keep=keep, extra=info())
     while k < n_out:
         if sigint_received():   # a Ctrl-C that a solver before the run took for a failure
-            raise Interrupted(f"interrupted at t = {times[-1]:.4g} s", partial=partial(), time=times[-1])
+            raise Interrupted(f"interrupted at t = {t_last:.4g} s", partial=partial(), time=t_last)
         steps = min(per, n_out - k)
         tk = grid[k]
         if controller is not None:
-            hk = np.asarray(controller.step(float(tk), np.array(measure(tk, xk, zk, u_of_t(tk, rows_h[-1]))).ravel()),
+            hk = np.asarray(controller.step(float(tk), np.array(measure(tk, xk, zk, u_of_t(tk, hk))).ravel()),
                             dtype=float)
         try:
             res = integrator(steps)(x0=xk, z0=zk, p=np.concatenate([[tk], hk]))
         except (RuntimeError, KeyboardInterrupt) as exc:
             if is_interrupt(exc):
-                raise Interrupted(f"interrupted at t = {times[-1]:.4g} s", partial=partial(), time=times[-1]) from None
+                raise Interrupted(f"interrupted at t = {t_last:.4g} s", partial=partial(), time=t_last) from None
             worst = _worst_state(dae, xk, zk, u_of_t(tk, hk))
             raise SimulationError(
                 f"IDAS failed between t = {tk:.4g} s and t = {tk + steps * dt:.4g} s ({str(exc).splitlines()[-1][:160]}); "
                 f"fastest-changing state at t = {tk:.4g} s: {worst}. Hint: check the parameters for non-physical "
                 "values, shorten the step (--dt) or tighten the tolerances. The results up to t = "
-                f"{times[-1]:.4g} s are kept.", partial=partial()) from None
+                f"{t_last:.4g} s are kept.", partial=partial()) from None
         got = integrator(steps).stats()
         for key in _STATS:
             stats[key] += got.get(key, 0.0)
-        xs = np.array(res["xf"]).reshape(dae.n_x, steps)
-        zs = np.array(res["zf"]).reshape(dae.n_z, steps)
-        qs = np.array(res["qf"]).reshape(3, steps)
+        xs, zs, qs = res["xf"].reshape(dae.n_x, steps), res["zf"].reshape(dae.n_z, steps), res["qf"].reshape(3, steps)
         bad = ~np.isfinite(xs)
         if bad.any():   # the results up to the chunk's start are kept
             raise SimulationError(f"non-finite state {dae.state_names[int(np.argmax(bad.any(axis=1)))]} after "
                                   f"t = {tk:.4g} s", partial=partial())
-        for j in range(steps):
-            rows_x.append(xs[:, j])
-            rows_z.append(zs[:, j])
-            rows_h.append(hk)
-            quads.append(qk + qs[:, j])
-            times.append(grid[k + j + 1])
-        bounded = report.add(grid[k + 1:k + steps + 1], xs, zs, np.tile(hk.reshape(-1, 1), steps))
+        t_chunk = grid[k + 1:k + steps + 1]
+        columns.add(t_chunk.reshape(1, -1), xs, zs, qk.reshape(-1, 1) + qs)
+        bounded = report.add(t_chunk, xs, zs, np.tile(hk.reshape(-1, 1), steps))
         if check is not None:
-            check(bounded, times, (rows_x, rows_z, rows_h, quads), report, partial)
-        xk, zk, qk = xs[:, steps - 1], zs[:, steps - 1], qk + qs[:, steps - 1]
+            check(bounded, t_chunk, columns, report, partial)
+        xk, zk, qk, t_last = xs[:, steps - 1], zs[:, steps - 1], qk + qs[:, steps - 1], float(t_chunk[-1])
         k += steps
         if progress is not None:
             progress(float(grid[k]), float(t_end))
-    return _collect(dae, report, times, rows_x, rows_z, quads, wall, complete=True, keep=keep, extra=info())
+    return _collect(dae, report, columns, wall, complete=True, keep=keep, extra=info())
 
 
 class _BoundCheck:
@@ -355,18 +359,16 @@ class _BoundCheck:
         self.lo = np.array([b.lo for b in bounds])
         self.hi = np.array([b.hi for b in bounds])
 
-    def __call__(self, V: np.ndarray, times: list[float], rows: tuple[list[np.ndarray], ...], report: _Report,
+    def __call__(self, V: np.ndarray, t: np.ndarray, columns: _Columns, report: _Report,
                  partial: Callable[[], TimeSeries]) -> None:
         steps = V.shape[1]
-        t = np.array(times[-steps:])
         out = (V < self.lo[:, None]) | (V > self.hi[:, None]) | ~np.isfinite(V)
         if not out.any():
             return
         j = int(np.argmax(out.any(axis=0)))
         i = int(np.argmax(out[:, j]))
         drop = steps - j - 1
-        for kept in (times, *rows):
-            del kept[len(kept) - drop:]
+        columns.drop(drop)
         report.drop(drop)
         b = self.bounds[i]
         raise SimulationError(f"the run left the region where the model holds at t = {t[j]:.4g} s: {b.what} "
@@ -384,22 +386,19 @@ def _worst_state(dae: Dae, x: np.ndarray, z: np.ndarray, u: ca.DM) -> str:
         return "unavailable (the model cannot be evaluated there)"
 
 
-def _collect(dae: Dae, report: _Report, times: list[float], rows_x: list[np.ndarray], rows_z: list[np.ndarray],
-             quads: list[np.ndarray], wall: float, complete: bool, keep: list[int], extra: Mapping[str, object]) -> TimeSeries:
-    t = np.array(times)
-    n = len(t)
-    X, Z, Q = np.array(rows_x), np.array(rows_z).reshape(n, dae.n_z), np.array(quads)
+def _collect(dae: Dae, report: _Report, columns: _Columns, wall: float, complete: bool, keep: list[int],
+             extra: Mapping[str, object]) -> TimeSeries:
+    T, X, Z, Q = columns.arrays()
     U, Y, _, E = report.arrays()
-    U = U.T
     names = dae.state_names + dae.algebraic_names + [dae.output_names[i] for i in keep]
     names += [f"input.{k}" for k in dae.input_names]
     names += ["energy.stored", "energy.external", "energy.dissipated", "energy.modulation"]
     units = [s.unit for s in dae.states] + [s.unit for s in dae.algebraics] + [dae.outputs[i].unit for i in keep]
     units += [s.unit for s in dae.inputs] + ["J"] * 4
-    data = np.hstack([X, Z, Y.T, U, E.reshape(-1, 1), Q])
+    data = np.hstack([X.T, Z.T, Y.T, U.T, E.reshape(-1, 1), Q.T])
     meta = {"model": dae.name, "complete": complete, "wall_time_s": time.perf_counter() - wall, **extra,
             **{k: v for k, v in dae.meta.items() if isinstance(v, str | int | float | bool)}}
-    return TimeSeries(t, tuple(names), tuple(units), data, meta)
+    return TimeSeries(T.ravel(), tuple(names), tuple(units), data, meta)
 
 
 def result_names(dae: Dae, outputs: Collection[str] | None = None) -> list[str]:
