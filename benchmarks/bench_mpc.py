@@ -4,9 +4,10 @@ Run on demand (not a test):  python benchmarks/bench_mpc.py [--t-end 6] [--rti-g
 
 ``--rti-grids`` runs only the real-time iteration on four graded grids (fine one-sample stages,
 then longer ones), the comparison behind ``graded_stages``' default. ``--plant-tolerances`` runs
-the graded RTI (HPIPM ``speed_abs`` and ``robust``) and the IPOPT solve with the plant
+the graded RTI with HPIPM's presets (``NmpcSettings.hpipm_mode``, ``hpipm_lq``,
+``hpipm_iterations``) and the IPOPT solve (its default tolerance and 1e-8) with the plant
 integrated to 1e-8, 1e-9 and 1e-10: the spread of a closed-loop cost over runs that differ only
-in the plant's integration error.
+in the plant's integration error, the comparison behind the RTI's default QP settings.
 
 Scenario: the control model's own DAE, the ``reduced`` preset, as the plant
 (:class:`~wecs_ocp.mpc.plant.ModelPlant`: CVODES to 1e-8 over each sample, the voltage held, the
@@ -28,7 +29,8 @@ degree 2, starting at the rated-power equilibrium. Seven controllers in the same
 - ``IPOPT graded``: our IPOPT solve on the graded grid (:func:`~wecs_ocp.mpc.nmpc.graded_stages`:
   the same 2 s in 4 one-sample and 9 four-sample stages);
 - ``wecs-ocp RTI``: the real-time iteration, one SQP iteration per sample (``sqpmethod``,
-  Gauss-Newton Hessian, HPIPM on the stage structure) on the graded grid; the real-time controller;
+  Gauss-Newton Hessian, HPIPM on the stage structure with ``NmpcSettings``' QP defaults) on the
+  graded grid; the real-time controller;
 - ``RTI 40 stages``: the same on the uniform grid of the IPOPT solve;
 - ``RTI qrqp``: the graded RTI with CasADi's ``qrqp`` (no structure) as the QP solver, for comparison.
 
@@ -74,10 +76,11 @@ def closed_loop(step, plant, model, wind, n):  # noqa: ANN001, ANN201
     return np.array(times), np.array(iters), np.array(power), np.array(moves), fails
 
 
-def ours(model, solver, qp_solver="hpipm", stages=None, hpipm_mode="speed_abs"):  # noqa: ANN001, ANN201
+def ours(model, solver, qp_solver="hpipm", stages=None, **options):  # noqa: ANN001, ANN201
+    """Our controller and its step function; ``options`` further :class:`NmpcSettings` fields."""
     ctl = NmpcController(model, NmpcSettings(sample_time=TS, horizon_steps=len(stages) if stages else N,
                                              stage_lengths=stages, collocation_degree=2, solver=solver,
-                                             qp_solver=qp_solver, hpipm_mode=hpipm_mode))
+                                             qp_solver=qp_solver, **options))
 
     def step(x, v, u_prev):  # noqa: ANN001, ANN202
         try:
@@ -219,22 +222,34 @@ def compare_rti_grids(t_end: float) -> int:
     return 0
 
 
+#: the rows of ``--plant-tolerances``: label, solver, NmpcSettings fields (the RTI on the graded grid)
+TOLERANCE_ROWS = (("RTI, HPIPM speed_abs", "rti", {"hpipm_mode": "speed_abs"}),
+                  ("RTI, speed, Cholesky", "rti", {"hpipm_mode": "speed", "hpipm_lq": False, "hpipm_iterations": 15}),
+                  ("RTI, speed, LQ, 15 it", "rti", {"hpipm_mode": "speed", "hpipm_iterations": 15}),
+                  ("RTI, default: LQ, 12 it", "rti", {}),
+                  ("RTI, HPIPM balance", "rti", {"hpipm_mode": "balance"}),
+                  ("RTI, HPIPM robust", "rti", {"hpipm_mode": "robust"}),
+                  ("IPOPT", "ipopt", {}),
+                  ("IPOPT, tol 1e-8", "ipopt", {"tol": 1e-8}))
+
+
 def compare_plant_tolerances(t_end: float) -> int:
-    """The graded RTI's closed-loop cost against the plant integrator's tolerance, with HPIPM's
-    ``speed_abs`` (the default) and ``robust`` modes, and IPOPT to convergence on the uniform grid
-    for reference: how much of a closed-loop cost is the controller and how much the run."""
+    """The closed-loop cost against the plant integrator's tolerance (1e-8, 1e-9, 1e-10) for the
+    rows of :data:`TOLERANCE_ROWS`: the graded RTI with HPIPM's presets, and IPOPT on the uniform
+    grid at its default tolerance and to 1e-8: how much of a closed-loop cost is the controller
+    and how much the run."""
     turbine = load_turbine()
     model = control_model(turbine)
     wind = turbulence(reference_wind(turbine), t_end + 1.0, seed=1, hub_height=turbine.turbine.hub_height, ti=0.14, dt=TS)
     n, stages = int(round(t_end / TS)), graded_stages(N)
-    print(f"{'controller':>24s} {'plant tol':>10s} {'median ms':>10s} {'cl cost':>9s}")
-    rows = [(f"RTI, HPIPM {mode}", lambda mode=mode: ours(model, "rti", "hpipm", stages, mode)[1])
-            for mode in ("speed_abs", "robust")]
-    for name, make in [*rows, ("IPOPT", lambda: ours(model, "ipopt")[1])]:
+    print(f"{'controller':>24s} {'plant tol':>10s} {'median ms':>10s} {'max ms':>8s} {'cl cost':>9s}")
+    for name, solver, options in TOLERANCE_ROWS:
         for tol in (1e-8, 1e-9, 1e-10):
             plant = ModelPlant(model, TS, rtol=tol, atol=tol)
-            t, _, pw, mv, _ = closed_loop(make(), plant, model, wind, n)
-            print(f"{name:>24s} {tol:10.0e} {np.median(t) * 1e3:10.2f} {closed_loop_cost(pw, mv, model, NmpcSettings()):9.3f}")
+            step = ours(model, solver, "hpipm", stages if solver == "rti" else None, **options)[1]
+            t, _, pw, mv, _ = closed_loop(step, plant, model, wind, n)
+            print(f"{name:>24s} {tol:10.0e} {np.median(t) * 1e3:10.2f} {np.max(t) * 1e3:8.2f} "
+                  f"{closed_loop_cost(pw, mv, model, NmpcSettings()):9.3f}", flush=True)
     return 0
 
 
@@ -243,7 +258,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--t-end", type=float, default=6.0, help="closed-loop duration, s (default 6)")
     ap.add_argument("--rti-grids", action="store_true", help="only the RTI, on four graded grids")
     ap.add_argument("--plant-tolerances", action="store_true",
-                    help="only the RTI (two HPIPM modes) and IPOPT, each with the plant at three tolerances")
+                    help="only the RTI (HPIPM's presets) and IPOPT (two tolerances), each with the plant at three "
+                         "tolerances")
     args = ap.parse_args(argv)
     if args.rti_grids:
         return compare_rti_grids(args.t_end)

@@ -1,11 +1,23 @@
 """The real-time iteration against IPOPT to convergence on the MPC benchmark's case.
 
-The case of ``benchmarks/bench_mpc.py``: the control model as its own plant (no mismatch), full
-state, persistence of the true hub wind, IEC normal turbulence at the reference wind, TI 0.14,
-seed 1, T_s = 50 ms, horizon 40 samples, Radau collocation of degree 2. On it the real-time
-controller (one Gauss-Newton SQP step per sample, HPIPM on the graded grid) must not realise a
-higher closed-loop cost than the converged IPOPT solve on the uniform grid: the real-time
-controller's claim to stand in for the converged one rests on this.
+The case of ``benchmarks/bench_mpc.py``, its first 60 samples: the control model as its own plant
+(no mismatch), full state, persistence of the true hub wind, IEC normal turbulence at the
+reference wind, TI 0.14, seed 1, T_s = 50 ms, horizon 40 samples, Radau collocation of degree 2.
+On it the real-time controller (one Gauss-Newton SQP step per sample, HPIPM on the graded grid,
+the settings' QP defaults) must realise a closed-loop cost that is
+
+- the controller's, not the run's: the same to 0.5 % with the plant integrated to 1e-8 and to
+  1e-10. The closed loop amplifies any error of a QP's solution where the pitch rate enters or
+  leaves its limit; with HPIPM's fastest preset, ``speed_abs``, the costs were 11.93 and 11.74
+  (1.6 %), with the default (``speed`` on LQ factors, 12 iterations) 12.468 at both;
+- at or below the converged IPOPT solve's on the uniform grid, IPOPT run to 1e-8: 12.468
+  against 12.661 (the same at plant tolerances 1e-8, 1e-9 and 1e-10 to 0.003 %), with no
+  allowance; over the benchmark's 120 samples 146.9 against 150.3, over 600 391.9 against
+  534.5. At its default tolerance (1e-5, and 1e-2 accepted after 2 iterations) IPOPT is no
+  reference: its cost scattered over the three plant tolerances by 3.5 % (11.62, 11.50, 11.23),
+  all below its converged solve's.
+
+The real-time controller's claim to stand in for the converged one rests on this.
 """
 from __future__ import annotations
 
@@ -18,6 +30,9 @@ from wecs_ocp.mpc.plant import ModelPlant
 from wecs_ocp.wind import turbulence
 
 TS, N, SAMPLES = 0.05, 40, 60
+#: the largest relative change of the RTI's cost between the plant at 1e-8 and at 1e-10: measured
+#: below 1e-4 on 60 samples (4e-5 on 120, 3e-4 on 600); ``speed_abs`` 1.6 % on 60
+REPRODUCIBLE = 5e-3
 
 
 def _closed_loop_cost(model, plant, wind, settings: NmpcSettings) -> float:  # noqa: ANN001
@@ -40,14 +55,32 @@ def _closed_loop_cost(model, plant, wind, settings: NmpcSettings) -> float:  # n
     return float(cost)
 
 
-@pytest.mark.slow
-def test_real_time_iteration_costs_no_more_than_converged_ipopt(turbine, cmodel):
-    wind = turbulence(reference_wind(turbine), SAMPLES * TS + 1.0, seed=1, hub_height=turbine.turbine.hub_height,
+@pytest.fixture(scope="module")
+def wind(turbine):
+    return turbulence(reference_wind(turbine), SAMPLES * TS + 1.0, seed=1, hub_height=turbine.turbine.hub_height,
                       ti=0.14, dt=TS)
-    plant = ModelPlant(cmodel, TS)
-    ipopt = _closed_loop_cost(cmodel, plant, wind, NmpcSettings(sample_time=TS, horizon_steps=N, collocation_degree=2))
+
+
+def _rti() -> NmpcSettings:
     stages = graded_stages(N)
-    rti = _closed_loop_cost(cmodel, plant, wind, NmpcSettings(sample_time=TS, horizon_steps=len(stages),
-                                                              stage_lengths=stages, collocation_degree=2, solver="rti",
-                                                              qp_solver="hpipm"))
-    assert np.isfinite(rti) and rti <= ipopt, (rti, ipopt)
+    return NmpcSettings(sample_time=TS, horizon_steps=len(stages), stage_lengths=stages, collocation_degree=2,
+                        solver="rti", qp_solver="hpipm")
+
+
+@pytest.fixture(scope="module")
+def rti_cost(cmodel, wind):
+    """The real-time controller's closed-loop cost, the plant integrated to 1e-8 (its default)."""
+    return _closed_loop_cost(cmodel, ModelPlant(cmodel, TS, rtol=1e-8, atol=1e-8), wind, _rti())
+
+
+@pytest.mark.slow
+def test_real_time_iteration_cost_does_not_depend_on_the_plant_tolerance(cmodel, wind, rti_cost):
+    finer = _closed_loop_cost(cmodel, ModelPlant(cmodel, TS, rtol=1e-10, atol=1e-10), wind, _rti())
+    assert np.isfinite(rti_cost) and finer == pytest.approx(rti_cost, rel=REPRODUCIBLE), (rti_cost, finer)
+
+
+@pytest.mark.slow
+def test_real_time_iteration_costs_no_more_than_converged_ipopt(cmodel, wind, rti_cost):
+    ipopt = _closed_loop_cost(cmodel, ModelPlant(cmodel, TS), wind,
+                              NmpcSettings(sample_time=TS, horizon_steps=N, collocation_degree=2, tol=1e-8))
+    assert np.isfinite(rti_cost) and rti_cost <= ipopt, (rti_cost, ipopt)

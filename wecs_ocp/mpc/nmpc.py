@@ -43,7 +43,9 @@ Solvers (``NmpcSettings.solver``):
 - ``fatrop``: the same NLP by fatrop with the stage structure given; it takes the shifted
   primal guess but no multipliers, so it needs more iterations than IPOPT here;
 - ``rti``: the real-time iteration, one SQP step of CasADi's ``sqpmethod`` (Gauss-Newton Hessian) from
-  the shifted solution, its QP solved by HPIPM on the stage structure (or qrqp / OSQP); it
+  the shifted solution, its QP solved by HPIPM on the stage structure (or qrqp / OSQP) with a
+  fixed amount of work (``NmpcSettings.hpipm_mode``: the closed loop's cost is the controller's,
+  not the run's, only where each QP is solved accurately and the same way every sample); it
   succeeds whenever its step is finite. Its work per sample is fixed, which is what bounds the
   worst-case solve time. Its QP costs about (n_x + n_u)^3 per stage, with the collocation points
   among the stage's variables; the graded grid of :func:`graded_stages` (the same 2 s in 13
@@ -138,6 +140,9 @@ IPOPT_SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 #: 145 kW, 43.4 deg, 32.1 MN m
 SPEED_WEIGHT = 0.1
 PITCH_STEP_WEIGHT = 30.0
+#: HPIPM's iterations per QP of the real-time iteration with its ``speed`` preset
+#: (:attr:`NmpcSettings.hpipm_iterations`)
+REAL_TIME_QP_ITERATIONS = 12
 
 
 @dataclass(frozen=True)
@@ -184,10 +189,57 @@ class NmpcSettings:
         SQP iterations per sample of ``solver="rti"``: 1 is the real-time iteration; more make
         it a (truncated) SQP solve.
     hpipm_mode : {"speed_abs", "speed", "balance", "robust"}
-        HPIPM's preset (``qp_solver="hpipm"``): ``speed_abs``, the fastest, solves each QP to a
-        fixed absolute accuracy, enough for one step per sample but not for an SQP to converge
-        on (20 iterations stopped 0.5 % above IPOPT's cost); ``robust`` converges to IPOPT's
-        optimum (test ``tests/mpc/test_nmpc.py``) at about nine times the cost per QP.
+        HPIPM's preset (``qp_solver="hpipm"``; default ``speed``, with LQ factors and 12
+        iterations: :attr:`hpipm_lq`, :attr:`hpipm_iterations`). The closed loop amplifies any
+        error of a QP's solution: at the samples where the pitch rate enters or leaves its limit
+        (at it in 40-50 % of the benchmark's samples) the difference between two runs' inputs
+        grew 30- to 20000-fold in one sample, and between those samples it did not grow. So
+        the closed-loop cost is the controller's, not the run's, only where every QP is solved
+        accurately and the same way. On these QPs (the collocation equations among the stage
+        constraints, the Gauss-Newton Hessian singular in the collocation points) HPIPM never
+        meets its exit tolerances: ``speed`` and ``balance`` run all their 15 and 30 iterations,
+        a fixed amount of work, which makes the step a smooth function of the QP's data;
+        ``robust`` stops at a varying count (median 77 of 100). Against IPOPT on the same QPs
+        (60 captured along the benchmark) the first input was off by at most 41 V (median 0.04
+        V) with ``speed_abs``, 2.8 V with ``speed`` on Cholesky factors, 0.1 V on LQ factors,
+        0.01 V with ``balance``, 0.2 V with ``robust``. The benchmark (``OPENBLAS_NUM_THREADS=1
+        python benchmarks/bench_mpc.py --t-end 6 --plant-tolerances``: 120 samples, the graded
+        grid, the plant integrated to 1e-8, 1e-9 and 1e-10; median solve time on the 2-core
+        machine at a load of 1, closed-loop cost at the three tolerances):
+
+        ==================================  =========  =========================
+        QP settings                         median ms  cost
+        ==================================  =========  =========================
+        ``speed_abs``                       9.5-9.7    160.2, 187.1, 144.7
+        ``speed``, Cholesky, 15 iterations  10.4-10.7  144.4, 145.0, 157.2
+        ``speed``, LQ, 15 iterations        11.9-12.2  151.1, 151.2, 151.2
+        ``speed``, LQ, 12 (the default)     10.4-10.7  146.9, 146.9, 146.9
+        ``balance``                         39-41      151.2, 151.1, 151.2
+        ``robust``                          61-72      154.0, 151.5, 152.8
+        IPOPT, :attr:`tol` 1e-5             198-237    146.1, 150.8, 155.0
+        IPOPT, tol 1e-8                     366-459    150.3, 150.3, 150.3
+        ==================================  =========  =========================
+
+        Over 30 s (600 samples): ``speed_abs`` 400.3, 430.1, 443.1; ``speed`` on LQ factors with
+        15 iterations 391.7, 391.8, 391.9; IPOPT to 1e-8 534.5 (plant 1e-8), 534.8 (1e-10).
+        ``speed_abs`` is not enough for an SQP to converge on either (20 iterations stopped 0.5 %
+        above IPOPT's cost); ``robust`` converges to IPOPT's optimum (test
+        ``tests/mpc/test_nmpc.py``).
+    hpipm_lq : bool, optional
+        True: HPIPM's Riccati recursion on LQ factors (its ``lq_fact`` 2); False: on the preset's
+        (Cholesky ones for ``speed`` and ``speed_abs``, which with the barrier terms of the
+        collocation equations lose the accuracy above; ``speed_abs`` ignores the option); None:
+        True with ``speed``, the preset's otherwise. The LQ factors take about 1.2 times the
+        time per QP.
+    hpipm_iterations : int, optional
+        HPIPM's iteration limit. HPIPM runs all of them on these QPs, so this sets the work per
+        QP and how far each one is solved. None: :data:`REAL_TIME_QP_ITERATIONS` (12) with
+        ``speed``, the preset's otherwise (15 for ``speed``). Over 30 s of the benchmark (plant
+        1e-8) 10 iterations cost 395.7, 11 393.0, 12 391.9, 13 391.8, 15 391.7: 12 is the fewest
+        on that plateau, 1.5 ms a solve less than 15. On the 6 s benchmark the costs still
+        differ (10: 131.7, 11: 144.4, 12: 146.9, 13: 150.5, 15: 151.1; each the same to 0.1 % at
+        the three plant tolerances): 85 % of its cost is in its last 2 s, a gust that takes the
+        power over the soft limit.
     hessian : {"gauss-newton", "exact"}
         The QP Hessian of ``solver="rti"``: Gauss-Newton (2 J_r^T J_r of the cost's residuals r,
         positive semidefinite, the classical RTI's) or the exact Hessian of the Lagrangian, which
@@ -228,7 +280,9 @@ class NmpcSettings:
     solver: str = "ipopt"
     qp_solver: str = "hpipm"
     sqp_iterations: int = 1
-    hpipm_mode: str = "speed_abs"
+    hpipm_mode: str = "speed"
+    hpipm_lq: bool | None = None
+    hpipm_iterations: int | None = None
     hessian: str = "gauss-newton"
     stage_lengths: tuple[int, ...] | None = None
     max_iter: int = 50
@@ -241,9 +295,10 @@ class NmpcSettings:
                                  f"got {self.sample_time}, {self.horizon_steps}, {self.collocation_degree}")
         if self.qp_solver not in ("hpipm", "osqp", "qrqp"):
             raise ParameterError(f"NmpcSettings: qp_solver '{self.qp_solver}' is not known; expected 'hpipm', 'osqp' or 'qrqp'")
-        if self.sqp_iterations < 1 or self.max_iter < 1:
-            raise ParameterError(f"NmpcSettings: sqp_iterations and max_iter must be >= 1; "
-                                 f"got {self.sqp_iterations}, {self.max_iter}")
+        if self.sqp_iterations < 1 or self.max_iter < 1 or (self.hpipm_iterations is not None
+                                                            and self.hpipm_iterations < 1):
+            raise ParameterError(f"NmpcSettings: sqp_iterations, max_iter and hpipm_iterations must be >= 1; "
+                                 f"got {self.sqp_iterations}, {self.max_iter}, {self.hpipm_iterations}")
         if self.hpipm_mode not in ("speed_abs", "speed", "balance", "robust"):
             raise ParameterError(f"NmpcSettings: hpipm_mode '{self.hpipm_mode}' is not known; expected 'speed_abs', "
                                  "'speed', 'balance' or 'robust'")
@@ -277,9 +332,11 @@ def graded_stages(horizon_samples: int, fine: int = 4, factor: int = 4) -> tuple
     ``fine`` one-sample stages, then stages of ``factor`` samples up to ``horizon_samples`` (the
     last one shorter if it does not divide). The default, for the 40-sample (2 s) horizon:
     4 x 1 + 9 x 4, 13 stages instead of 40; the real-time iteration's grid (its QP, most of its
-    time, grows with the number of stages). In the benchmark (16 m/s, control-model plant) the
-    closed-loop costs of 8 x 1 + 8 x 4, 6 x 1 + 9 x 4 + 2 and 8 x 1 + 4 x 8 were within the
-    real-time iteration's scatter between runs (``docs/mpc.md``).
+    time, grows with the number of stages). In the benchmark (16 m/s, control-model plant, the
+    QP defaults of :attr:`NmpcSettings.hpipm_mode`; ``benchmarks/bench_mpc.py --t-end 6
+    --rti-grids``) the 6 s closed-loop costs of this grid, 8 x 1 + 8 x 4, 6 x 1 + 8 x 4 + 2 and
+    8 x 1 + 4 x 8 were 146.9, 141.9, 141.7 and 122.9, but over 30 s (plant 1e-8) this grid's was
+    the lowest: 391.9 against 442.5 (8 x 1 + 8 x 4) and 464.3 (8 x 1 + 4 x 8).
     """
     if horizon_samples < 1 or fine < 0 or factor < 1:
         raise ParameterError(f"graded_stages: need horizon_samples >= 1, fine >= 0, factor >= 1; "
@@ -484,7 +541,7 @@ class NmpcController:
             fo = {"print_level": 0, "max_iter": s.max_iter, "tol": s.tol}
             return (ca.nlpsol("nmpc", "fatrop", nlp, {**base, "fatrop": {**fo, "mu_init": 1e-3, "bound_push": 1e-8}}),
                     lambda: ca.nlpsol("nmpc_cold", "fatrop", nlp, {**base, "fatrop": fo}))
-        qp_opts = {"hpipm": {**layout, "error_on_fail": False, "hpipm": {"mode": s.hpipm_mode}},
+        qp_opts = {"hpipm": {**layout, "error_on_fail": False, "hpipm": self._hpipm_options()},
                    "qrqp": {"print_iter": False, "print_header": False, "error_on_fail": False},
                    "osqp": {"error_on_fail": False,
                             "osqp": {"verbose": False, "eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 4000}}}[s.qp_solver]
@@ -493,6 +550,21 @@ class NmpcController:
         if self._gauss_newton is not None:
             opts["hess_lag"] = self._gauss_newton
         return ca.nlpsol("nmpc_rti", "sqpmethod", nlp, opts), None
+
+    def _hpipm_options(self) -> dict:
+        """HPIPM's own options: the preset, and with ``speed`` the LQ factors and 12 iterations
+        unless the settings say otherwise (:attr:`NmpcSettings.hpipm_lq`, ``hpipm_iterations``)."""
+        s = self.settings
+        lq, iterations = s.hpipm_lq, s.hpipm_iterations
+        if s.hpipm_mode == "speed":
+            lq = True if lq is None else lq
+            iterations = REAL_TIME_QP_ITERATIONS if iterations is None else iterations
+        opts: dict = {"mode": s.hpipm_mode}
+        if lq:
+            opts["lq_fact"] = 2
+        if iterations is not None:
+            opts["iter_max"] = iterations
+        return opts
 
     # ---- references ----------------------------------------------------------------------------
     def pitch_floor(self, wind: np.ndarray) -> np.ndarray | None:
