@@ -84,7 +84,8 @@ def _mean(values: list[float]) -> float:
 
 def write_tables(rows: list[dict], out: Path) -> None:
     """mpc_closed_loop.csv (every run), mpc_closed_loop_summary.csv (means over the seeds, the MPCs'
-    change against the PI or the baseline, and the MPCs' solve times, iterations and fallbacks) and
+    change against the PI or the baseline, the other MPCs' (the real-time iteration's, the preview's)
+    against the converged ``mpc`` where it ran, and the MPCs' solve times, iterations and fallbacks) and
     mpc_closed_loop_summary.png (bars of the means, the seeds as dots)."""
     out.mkdir(parents=True, exist_ok=True)
     fields = list(dict.fromkeys(k for r in rows for k in r))
@@ -96,19 +97,22 @@ def write_tables(rows: list[dict], out: Path) -> None:
     controllers = list(dict.fromkeys(r["controller"] for r in rows))
     ref = "pi" if "pi" in controllers else ("baseline" if "baseline" in controllers else None)
     mpcs = [c for c in controllers if c != ref]
+    variants = [c for c in mpcs if c != "mpc"] if "mpc" in mpcs else []
 
     def runs_of(mean: float, c: str, k: str) -> list[float]:
         return [r.get(k, float("nan")) for r in rows if r["mean_wind_m_s"] == mean and r["controller"] == c]
     with open(out / "mpc_closed_loop_summary.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["mean_wind_m_s", "metric", "seeds", *[c.replace("-", "_") for c in controllers],
-                    *[f"{c.replace('-', '_')}_vs_{ref}_percent" for c in mpcs]])
+                    *[f"{c.replace('-', '_')}_vs_{ref}_percent" for c in mpcs],
+                    *[f"{c.replace('-', '_')}_vs_mpc_percent" for c in variants]])
         for mean in winds:
             for k in KEYS + SOLVER_KEYS:
                 vals = {c: _mean(runs_of(mean, c, k)) for c in controllers}
                 change = {c: 100 * (vals[c] / vals[ref] - 1) if ref and vals.get(ref) else float("nan") for c in mpcs}
+                against = {c: 100 * (vals[c] / vals["mpc"] - 1) if vals["mpc"] else float("nan") for c in variants}
                 w.writerow([mean, k, len(runs_of(mean, controllers[0], k)), *[f"{vals[c]:.6g}" for c in controllers],
-                            *[f"{change[c]:.1f}" for c in mpcs]])
+                            *[f"{change[c]:.1f}" for c in mpcs], *[f"{against[c]:.1f}" for c in variants]])
     from matplotlib.figure import Figure
     shown = [("power_rms_error_w", 1e-3, "power RMS error (kW)"), ("pitch_travel_deg", 1.0, "pitch travel (deg)"),
              ("tower_base_del_nm", 1e-6, "tower-base DEL (MN m)"), ("blade_root_del_nm", 1e-3, "blade-root DEL (kN m)")]

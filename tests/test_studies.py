@@ -130,6 +130,10 @@ def check_mpc_closed_loop(out: Path) -> None:
             if np.isfinite(means[c]) and np.isfinite(means["pi"]) and means["pi"]:
                 change = float(row[f"{c.replace('-', '_')}_vs_pi_percent"])
                 assert change == pytest.approx(100 * (means[c] / means["pi"] - 1), abs=0.051), (metric, c)
+        for c in means.keys() - {"pi", "mpc"}:   # the real-time iteration and the preview against the converged MPC
+            if np.isfinite(means[c]) and np.isfinite(means["mpc"]) and means["mpc"]:
+                change = float(row[f"{c.replace('-', '_')}_vs_mpc_percent"])
+                assert change == pytest.approx(100 * (means[c] / means["mpc"] - 1), abs=0.051), (metric, c)
     assert imread(out / "mpc_closed_loop_summary.png").ndim == 3
 
 
