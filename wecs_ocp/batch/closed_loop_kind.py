@@ -5,7 +5,8 @@ A case is one controller against the plant over ``t_end`` s of IEC normal turbul
 a hub-point series, or with ``full_field`` a PyConTurb box (11 x 11 points over the rotor, IEC
 coherence, shear 0.2) that the plant's sections sample as they turn. The controllers
 (:data:`CONTROLLERS`) are the MPC solved by IPOPT with the EKF and persistence of its wind
-estimate (``mpc``), the real-time iteration with the same estimate (``mpc-rti``), the MPC with a
+estimate (``mpc``), the real-time iteration with the same estimate on the graded grid of
+:func:`~wecs_ocp.mpc.nmpc.graded_stages` (``mpc-rti``, as ``wecs-ocp mpc --solver rti`` runs it), the MPC with a
 perfect preview of the rotor-effective wind (``mpc-preview``), the gain-scheduled PI (``pi``, the
 fixed-speed turbine's) and the turbine's baseline (``baseline``: the PI, or the ROSCO-like law of a
 variable-speed turbine), as :func:`wecs_ocp.mpc.closed_loop.run_closed_loop` runs them; the
@@ -52,13 +53,15 @@ def closed_loop_case(turbine: Turbine, settings: Mapping[str, Any], seed: int) -
     """
     from ..mpc.closed_loop import ClosedLoopSettings, PlantOptions, metrics, run_closed_loop
     from ..mpc.model import control_model
-    from ..mpc.nmpc import NmpcController, NmpcSettings
+    from ..mpc.nmpc import NmpcController, NmpcSettings, graded_stages
 
     controller, preview, solver = CONTROLLERS[settings["controller"]]
     options = PlantOptions(dynamic_inflow=settings["dynamic_inflow"], dynamic_stall=settings["dynamic_stall"],
                            gravity=GRAVITY[settings["gravity"]])
     degree = {} if settings["collocation_degree"] is None else {"collocation_degree": settings["collocation_degree"]}
-    nmpc_settings = NmpcSettings(horizon_steps=settings["horizon_steps"], solver=solver, **degree)
+    stages = graded_stages(settings["horizon_steps"]) if solver == "rti" else None   # the CLI's default grid
+    nmpc_settings = NmpcSettings(horizon_steps=len(stages) if stages else settings["horizon_steps"], stage_lengths=stages,
+                                 solver=solver, **degree)
     model = _BUILT.get(("control model", turbine), lambda: control_model(turbine))
     nmpc = _BUILT.get(("nmpc", turbine, nmpc_settings), lambda: NmpcController(model, nmpc_settings))
     wind = closed_loop_wind(turbine, settings["mean_wind"], seed, settings["t_end"] + 1.0, nmpc_settings.sample_time,
