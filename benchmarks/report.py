@@ -23,7 +23,8 @@ and name) and the change. ``--save-previous`` makes this run the new previous re
 ``<!-- benchmarks:end -->`` (docs/benchmarks.md carries them), and the figures that have a target,
 with whether each is met, between ``<!-- benchmark-targets:start -->`` and
 ``<!-- benchmark-targets:end -->`` (the README carries them): a file takes whichever pairs it
-carries, so the published tables are always a report's, never typed by hand. ``--from-report
+carries, so the published tables are always a report's, never typed by hand. A run in which a
+bench failed writes its report to ``--out`` but neither the docs nor the previous report. ``--from-report
 FILE`` runs no bench: it takes a report.json written before (to review a run before publishing it).
 """
 from __future__ import annotations
@@ -351,10 +352,15 @@ def main(argv: list[str] | None = None) -> int:
     (out / "report.json").write_text(text, encoding="utf-8")
     table = markdown(with_previous(report, previous))
     (out / "report.md").write_text(table, encoding="utf-8")
+    print(table)
+    print(f"written: {out / 'report.json'}, {out / 'report.md'}", file=sys.stderr)
+    if report["errors"]:   # the published tables and the previous report stay whole: a failed bench publishes nothing
+        if docs or args.save_previous:
+            print(f"not published (--docs, --save-previous): {', '.join(sorted(report['errors']))} failed; fix it and run "
+                  "again, or publish a complete report with --from-report", file=sys.stderr)
+        return 1
     for path in docs:
         write_docs(path, table, targets_table(report))
     if args.save_previous:
         previous_path.write_text(text, encoding="utf-8")
-    print(table)
-    print(f"written: {out / 'report.json'}, {out / 'report.md'}", file=sys.stderr)
-    return 1 if report["errors"] else 0
+    return 0

@@ -74,3 +74,20 @@ def test_tables_are_written_from_a_saved_report_without_running_a_bench(tmp_path
                  "--previous", str(previous), "--save-previous"]) == 0
     assert "| bench_x | solve |" in page.read_text()
     assert json.loads(previous.read_text()) == _report(3.0)
+
+
+def test_a_report_with_a_failed_bench_publishes_nothing(tmp_path, capsys):
+    """A bench that failed (a missing peer, say) leaves the docs' tables and the previous report as they were."""
+    import json
+
+    failed = {**_report(3.0), "errors": {"bench_y": "ModuleNotFoundError: No module named 'peer'"}}
+    saved = tmp_path / "report.json"
+    saved.write_text(json.dumps(failed))
+    page = tmp_path / "benchmarks.md"
+    page.write_text(f"{MARK_START}\nold table\n{MARK_END}\n")
+    previous = tmp_path / "previous.json"
+    previous.write_text(json.dumps(_report(1.0)))
+    assert main(["--from-report", str(saved), "--docs", str(page), "--out", str(tmp_path / "out"),
+                 "--previous", str(previous), "--save-previous"]) == 1
+    assert "old table" in page.read_text() and json.loads(previous.read_text()) == _report(1.0)
+    assert "not published" in capsys.readouterr().err and (tmp_path / "out" / "report.json").is_file()
