@@ -233,17 +233,20 @@ TOLERANCE_ROWS = (("RTI, HPIPM speed_abs", "rti", {"hpipm_mode": "speed_abs"}),
                   ("IPOPT, tol 1e-8", "ipopt", {"tol": 1e-8}))
 
 
-def compare_plant_tolerances(t_end: float) -> int:
+def compare_plant_tolerances(t_end: float, qp_iterations: list[int] | None = None) -> int:
     """The closed-loop cost against the plant integrator's tolerance (1e-8, 1e-9, 1e-10) for the
     rows of :data:`TOLERANCE_ROWS`: the graded RTI with HPIPM's presets, and IPOPT on the uniform
     grid at its default tolerance and to 1e-8: how much of a closed-loop cost is the controller
-    and how much the run."""
+    and how much the run. With ``qp_iterations``, the default QP (``speed`` on LQ factors) at
+    those HPIPM iteration limits instead (the sweep behind :data:`~wecs_ocp.mpc.nmpc.REAL_TIME_QP_ITERATIONS`)."""
     turbine = load_turbine()
     model = control_model(turbine)
     wind = turbulence(reference_wind(turbine), t_end + 1.0, seed=1, hub_height=turbine.turbine.hub_height, ti=0.14, dt=TS)
     n, stages = int(round(t_end / TS)), graded_stages(N)
     print(f"{'controller':>24s} {'plant tol':>10s} {'median ms':>10s} {'max ms':>8s} {'cl cost':>9s}")
-    for name, solver, options in TOLERANCE_ROWS:
+    rows = TOLERANCE_ROWS if not qp_iterations else [(f"RTI, LQ, {k} it", "rti", {"hpipm_iterations": k})
+                                                     for k in qp_iterations]
+    for name, solver, options in rows:
         for tol in (1e-8, 1e-9, 1e-10):
             plant = ModelPlant(model, TS, rtol=tol, atol=tol)
             step = ours(model, solver, "hpipm", stages if solver == "rti" else None, **options)[1]
@@ -260,11 +263,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--plant-tolerances", action="store_true",
                     help="only the RTI (HPIPM's presets) and IPOPT (two tolerances), each with the plant at three "
                          "tolerances")
+    ap.add_argument("--qp-iterations", type=int, nargs="+", metavar="K",
+                    help="with --plant-tolerances: only the RTI's default QP at these HPIPM iteration limits")
     args = ap.parse_args(argv)
     if args.rti_grids:
         return compare_rti_grids(args.t_end)
     if args.plant_tolerances:
-        return compare_plant_tolerances(args.t_end)
+        return compare_plant_tolerances(args.t_end, args.qp_iterations)
     rows, model, settings = measure(args.t_end)
     n = int(round(args.t_end / TS))
     P_r = model.params["rated_power"]

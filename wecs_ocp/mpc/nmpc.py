@@ -193,16 +193,15 @@ class NmpcSettings:
         iterations: :attr:`hpipm_lq`, :attr:`hpipm_iterations`). The closed loop amplifies any
         error of a QP's solution: at the samples where the pitch rate enters or leaves its limit
         (at it in 40-50 % of the benchmark's samples) the difference between two runs' inputs
-        grew 30- to 20000-fold in one sample, and between those samples it did not grow. So
+        jumps by orders of magnitude in one sample, and between those samples it does not grow. So
         the closed-loop cost is the controller's, not the run's, only where every QP is solved
         accurately and the same way. On these QPs (the collocation equations among the stage
         constraints, the Gauss-Newton Hessian singular in the collocation points) HPIPM never
         meets its exit tolerances: ``speed`` and ``balance`` run all their 15 and 30 iterations,
         a fixed amount of work, which makes the step a smooth function of the QP's data;
-        ``robust`` stops at a varying count (median 77 of 100). Against IPOPT on the same QPs
-        (60 captured along the benchmark) the first input was off by at most 41 V (median 0.04
-        V) with ``speed_abs``, 2.8 V with ``speed`` on Cholesky factors, 0.1 V on LQ factors,
-        0.01 V with ``balance``, 0.2 V with ``robust``. The benchmark (``OPENBLAS_NUM_THREADS=1
+        ``robust`` stops at a varying count. Against IPOPT on QPs captured along the benchmark
+        (a one-off diagnostic, not in the repository) ``speed_abs``'s first input was off by tens
+        of volts at the worst, ``speed`` on LQ factors' by a tenth of a volt. The benchmark (``OPENBLAS_NUM_THREADS=1
         python benchmarks/bench_mpc.py --t-end 6 --plant-tolerances``: 120 samples, the graded
         grid, the plant integrated to 1e-8, 1e-9 and 1e-10; median solve time on the 2-core
         machine at a load of 1, closed-loop cost at the three tolerances):
@@ -235,9 +234,10 @@ class NmpcSettings:
         HPIPM's iteration limit. HPIPM runs all of them on these QPs, so this sets the work per
         QP and how far each one is solved. None: :data:`REAL_TIME_QP_ITERATIONS` (12) with
         ``speed``, the preset's otherwise (15 for ``speed``). Over 30 s of the benchmark (plant
-        1e-8) 10 iterations cost 395.7, 11 393.0, 12 391.9, 13 391.8, 15 391.7: 12 is the fewest
+        1e-8; ``python benchmarks/bench_mpc.py --t-end 30 --plant-tolerances --qp-iterations 10
+        11 12 13 15``) 10 iterations cost 395.7, 11 393.0, 12 391.9, 13 391.8, 15 391.7: 12 is the fewest
         on that plateau, 1.5 ms a solve less than 15. On the 6 s benchmark the costs still
-        differ (10: 131.7, 11: 144.4, 12: 146.9, 13: 150.5, 15: 151.1; each the same to 0.1 % at
+        differ (``--t-end 6``; 10: 131.7, 11: 144.4, 12: 146.9, 13: 150.5, 15: 151.1; each the same to 0.1 % at
         the three plant tolerances): 85 % of its cost is in its last 2 s, a gust that takes the
         power over the soft limit.
     hessian : {"gauss-newton", "exact"}
@@ -335,7 +335,7 @@ def graded_stages(horizon_samples: int, fine: int = 4, factor: int = 4) -> tuple
     time, grows with the number of stages). In the benchmark (16 m/s, control-model plant, the
     QP defaults of :attr:`NmpcSettings.hpipm_mode`; ``benchmarks/bench_mpc.py --t-end 6
     --rti-grids``) the 6 s closed-loop costs of this grid, 8 x 1 + 8 x 4, 6 x 1 + 8 x 4 + 2 and
-    8 x 1 + 4 x 8 were 146.9, 141.9, 141.7 and 122.9, but over 30 s (plant 1e-8) this grid's was
+    8 x 1 + 4 x 8 were 146.9, 141.9, 141.7 and 122.9, but over 30 s (plant 1e-8, ``--rti-grids --t-end 30``) this grid's was
     the lowest: 391.9 against 442.5 (8 x 1 + 8 x 4) and 464.3 (8 x 1 + 4 x 8).
     """
     if horizon_samples < 1 or fine < 0 or factor < 1:
