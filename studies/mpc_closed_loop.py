@@ -15,14 +15,15 @@ each wind (the runs of the first seed keep their time series). ``--fast`` runs t
 control model as the plant (smoke test).
 
 The plant's physics (:class:`wecs_ocp.mpc.closed_loop.PlantOptions`): ``--dynamic-inflow oye``,
-``--dynamic-stall oye``, ``--gravity`` / ``--no-gravity`` (default: the turbine file's) and
+``--dynamic-stall oye``, ``--gravity`` / ``--no-gravity`` (default: the turbine file's),
+``--plant-aero rootfinder`` (the section BEM solved in every residual, the ODE form) and
 ``--full-field``, a PyConTurb box per wind and seed (11 x 11 points over the rotor, IEC coherence,
 shear 0.2, TI 0.14, the seed's) that the plant's sections sample as they turn, the controllers
 and the plant's hub input taking its rotor-effective wind. The MPC keeps its control model.
 
     python studies/mpc_closed_loop.py [--fast] [--t-end S] [--seeds N] [--winds V ...] [--out DIR]
         [--controllers C ...] [--workers N] [--dynamic-inflow oye] [--dynamic-stall oye]
-        [--gravity | --no-gravity] [--full-field] [--turbine T] [--sections N]
+        [--gravity | --no-gravity] [--plant-aero rootfinder] [--full-field] [--turbine T] [--sections N]
 
 The turbine is a parameter (``--turbine``, default the paper's). On a variable-speed turbine the
 baseline is its ROSCO-like law (``--controllers mpc baseline``; ``pi`` is the fixed-speed turbine's)
@@ -151,6 +152,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="the plant's section BEM: none (quasi-steady, default) or oye (Øye's filters)")
     ap.add_argument("--dynamic-stall", choices=("none", "oye"), default="none",
                     help="the plant's lift: none (static polar, default) or oye (Øye's separation point)")
+    ap.add_argument("--plant-aero", choices=("algebraic", "rootfinder"), default="algebraic",
+                    help="the plant's section inflow angles: algebraic variables (IDAS, default) or solved in every "
+                         "residual (the ODE form, CVODES)")
     ap.add_argument("--gravity", action=argparse.BooleanOptionalAction, default=None,
                     help="gravity on the plant's blade sections (default: the turbine file's environment.gravity)")
     ap.add_argument("--sections", type=int, default=None,
@@ -161,7 +165,8 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.seeds < 1 or not args.t_end > 0 or (args.winds is not None and min(args.winds) <= 0) or args.workers < 0:
         ap.error("--seeds must be >= 1, --t-end and --winds positive, --workers >= 0")
-    plant_options = (args.dynamic_inflow, args.dynamic_stall) != ("none", "none") or args.gravity is not None
+    plant_options = ((args.dynamic_inflow, args.dynamic_stall) != ("none", "none") or args.gravity is not None
+                     or args.plant_aero != "algebraic")
     if args.fast and (plant_options or args.full_field):
         ap.error("--fast runs against the control model, which has none of the plant options: drop --fast or them")
     turbine_file = _turbine_file(args.turbine)
@@ -172,6 +177,7 @@ def main(argv: list[str] | None = None) -> int:
     settings = {"t_end": 2.0 if args.fast else args.t_end, "ti": TI, "plant": "model" if args.fast else "dq",
                 "dynamic_inflow": args.dynamic_inflow, "dynamic_stall": args.dynamic_stall,
                 "gravity": {None: "file", True: "on", False: "off"}[args.gravity], "full_field": args.full_field,
+                "plant_aero": args.plant_aero,
                 "horizon_steps": 20 if args.fast else 40, "collocation_degree": 2}
     if args.sections is not None:
         settings["sections"] = args.sections
@@ -253,7 +259,7 @@ def _finished(sweep: Sweep) -> list[dict]:
 def _rows(done: list[dict]) -> list[dict]:
     """One table row per finished run (:func:`_finished`; the time series left out)."""
     keep = ("mean_wind", "seed", "controller", "preview", "solver", "plant", "dynamic_inflow", "dynamic_stall",
-            "gravity", "full_field")
+            "gravity", "full_field", "plant_aero")
     rows = []
     for r in done:
         metrics = {k: v for k, v in r.items() if k not in keep and k not in ("series", "t_end", "ti", "horizon_steps",

@@ -1,4 +1,5 @@
 """The complete turbine: presets, trim, IDAS runs, energy audit, abc against dq."""
+import casadi as ca
 import numpy as np
 import pytest
 
@@ -69,6 +70,18 @@ def test_abc_and_dq_agree_at_steady_state(turbine, dq):
     r = simulate(paper.dae, 0.1, op_abc.x, ins, dt=0.001, options=SimulationOptions(rtol=1e-7, atol=1e-7))
     for key in ("lss_torque", "electrical_power"):
         assert np.mean(r[paper.signals[key]]) == pytest.approx(op.value(dq.signals[key]), rel=5e-3)
+
+
+def test_the_abc_operating_point_has_the_algebraic_inflow_of_its_model(turbine):
+    """The abc model is trimmed on its dq twin: with the algebraic inflow the twin has the same
+    algebraic variables, and the operating point's inflow angles solve the abc model's own
+    algebraic equations (the twin built with the default form had none, and the linearisation
+    of the closed loop's paper plant was NaN)."""
+    paper = build_model(turbine, "paper", aero="algebraic")
+    op = steady_state(paper, 10.0)
+    assert op.z.size == paper.dae.n_z > 0
+    alg = np.array(paper.dae.function(0.0, op.x, op.z, op.u, ca.DM(0, 1))[1]).ravel()
+    assert np.max(np.abs(alg)) < 1e-8
 
 
 def test_algebraic_and_rootfinder_inflow_agree(turbine, dq):

@@ -102,3 +102,61 @@ def test_a_planet_mesh_oscillation_dies_out_within_a_sample(turbine):
         steps.append(plant._integrator.stats()["nsteps"])
     assert max(steps[1:]) < 50, steps
     assert np.ptp(x[planets]) < 1e-3
+
+
+def _swing(plant, n, wind0=16.0, seed=1):
+    """``n`` samples of a 1.7 deg swing of the pitch reference about 10 deg in a random-walk wind:
+    the electrical power, tower-base moment and generator speed after each."""
+    winds = wind0 + np.cumsum(np.random.default_rng(seed).normal(size=n + 1) * 0.2)
+    x, hold = plant.initial_state(wind0, np.radians(10.0))
+    out = []
+    for k in range(n):
+        command = hold + 0.03 * np.sin(0.5 * k * 0.05)
+        x = plant.step(x, command, winds[k], winds[k + 1])
+        s = plant.sample(x, command, winds[k + 1])
+        out.append((s.power, s.tower_base_moment, s.generator_speed))
+    return np.array(out), x
+
+
+def test_the_closed_loops_plant_has_the_inflow_angles_as_algebraic_variables(turbine):
+    """The closed loop's default plant integrates the section inflow angles as the DAE's algebraic
+    variables (IDAS); with ``aero="rootfinder"`` it is the ODE form, the BEM solved in each
+    residual (CVODES). The same equations: over 10 samples of a pitch swing in a random-walk wind
+    the power, tower-base moment and generator speed agree to the looser tolerance (1e-4)."""
+    from wecs_ocp.mpc.closed_loop import ClosedLoopSettings, PlantOptions, closed_loop_plant
+
+    plants = [closed_loop_plant(turbine, ClosedLoopSettings(plant_options=PlantOptions(aero=a)), "pi")
+              for a in ("algebraic", "rootfinder")]
+    assert plants[0].model.dae.n_z == plants[0].model.blade.n_sections * turbine.turbine.n_blades
+    assert plants[1].model.dae.n_z == 0
+    (y, _), (y_ode, _) = (_swing(p, 10) for p in plants)
+    np.testing.assert_allclose(y, y_ode, rtol=1e-4)
+
+
+def test_a_sample_reads_the_algebraic_variables_consistent_with_its_state(turbine):
+    """After a step the plant's measurement uses IDAS's final inflow angles; a fresh plant, which
+    solves them from the state with the blocks' own BEM solvers, measures the same state alike
+    (to the integrator's tolerance, 1e-5)."""
+    model = build_model(turbine, "dq", pitch_input="angle", aero="algebraic")
+    plant = SampledPlant(model, 0.05)
+    _, x = _swing(plant, 3)
+    fresh = SampledPlant(model, 0.05)
+    a, b = plant.sample(x, np.radians(10.0), 16.0), fresh.sample(x, np.radians(10.0), 16.0)
+    for field in ("power", "tower_base_moment", "blade_root_moment", "lss_torque"):
+        assert getattr(a, field) == pytest.approx(getattr(b, field), rel=1e-5), field
+
+
+@pytest.mark.slow
+def test_the_algebraic_plant_is_closer_to_a_tight_integration_than_the_ode_form(turbine):
+    """Against the ODE form integrated at 1e-8 (BDF order 5), 40 samples of the pitch swing: the
+    algebraic form at its tolerance (1e-5) has the smaller largest error of the power, the
+    tower-base moment and the generator speed than the ODE form at its own (1e-4), and below
+    1e-5 of the signal's largest magnitude."""
+    reference, _ = _swing(SampledPlant(build_model(turbine, "dq", pitch_input="angle"), 0.05, rtol=1e-8, atol=1e-8,
+                                       max_order=5), 40)
+    errors = {}
+    for aero in ("algebraic", "rootfinder"):
+        y, _ = _swing(SampledPlant(build_model(turbine, "dq", pitch_input="angle", aero=aero), 0.05), 40)
+        errors[aero] = np.max(np.abs(y - reference), axis=0) / np.max(np.abs(reference), axis=0)
+    assert np.all(errors["algebraic"] < errors["rootfinder"]), errors
+    assert np.all(errors["algebraic"] < 1e-5), errors

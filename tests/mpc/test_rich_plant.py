@@ -112,6 +112,7 @@ def test_a_box_must_fit_the_run(turbine):
     ("--plant paper --dynamic-stall oye", "--dynamic-stall oye: the paper plant starts from the trim of its dq twin"),
     ("--full-field --wind eog", "--full-field generates the IEC normal turbulence as a box; drop --wind eog"),
     ("--full-field --ti 0", "--full-field needs a positive --ti"),
+    ("--plant model --plant-aero rootfinder", "--plant-aero rootfinder: the control model as the plant"),
     ("--dynamic-inflow pitt", "argument --dynamic-inflow: invalid choice: 'pitt'"),
 ])
 def test_the_cli_refuses_a_bad_plant_option(line, fragment, capsys, monkeypatch):

@@ -57,7 +57,7 @@ def closed_loop_case(turbine: Turbine, settings: Mapping[str, Any], seed: int) -
 
     controller, preview, solver = CONTROLLERS[settings["controller"]]
     options = PlantOptions(dynamic_inflow=settings["dynamic_inflow"], dynamic_stall=settings["dynamic_stall"],
-                           gravity=GRAVITY[settings["gravity"]])
+                           gravity=GRAVITY[settings["gravity"]], aero=settings["plant_aero"])
     degree = {} if settings["collocation_degree"] is None else {"collocation_degree": settings["collocation_degree"]}
     stages = graded_stages(settings["horizon_steps"]) if solver == "rti" else None   # the CLI's default grid
     nmpc_settings = NmpcSettings(horizon_steps=len(stages) if stages else settings["horizon_steps"], stage_lengths=stages,
@@ -90,6 +90,9 @@ register_kind(KindSpec("closed_loop", closed_loop_case, {
     "dynamic_stall": Setting("str", "none", choices=("none", "oye"), help="the plant's lift: static polar or Øye's model"),
     "gravity": Setting("str", "file", choices=tuple(GRAVITY), help="gravity on the plant's blades: the file's, on or off"),
     "full_field": Setting("bool", False, help="a PyConTurb box sampled by the plant's sections"),
+    "plant_aero": Setting("str", "algebraic", choices=("algebraic", "rootfinder"),
+                          help="the plant's section inflow angles: algebraic variables (IDAS) or solved in every "
+                               "residual (the ODE form, CVODES)"),
     "horizon_steps": Setting("int", 40, minimum=2, maximum=400, help="NMPC horizon, samples of 50 ms"),
     "collocation_degree": Setting("int", None, minimum=1, maximum=9,
                                   help="NMPC Radau collocation degree (unset: NmpcSettings' default)"),

@@ -52,6 +52,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "filters on the induced velocities); the MPC's model stays quasi-steady")
     p.add_argument("--dynamic-stall", choices=DYNAMIC_STALL, default="none",
                    help="the full plant's lift: none (static polar, the paper's; default) or oye (Øye's separation point)")
+    p.add_argument("--plant-aero", choices=("algebraic", "rootfinder"), default="algebraic",
+                   help="the full plant's section inflow angles: algebraic variables of the DAE, integrated by IDAS "
+                        "(default), or solved inside every residual (the ODE form, CVODES; three times the cost)")
     p.add_argument("--gravity", action=argparse.BooleanOptionalAction, default=None,
                    help="gravity on the full plant's blade sections as they turn, g the turbine file's environment.g "
                         "(m/s^2) (default: the turbine file's environment.gravity)")
@@ -119,6 +122,7 @@ def _check_plant(args: argparse.Namespace) -> None:
               if getattr(args, k) != "none"]
     chosen += [] if args.gravity is None else ["--gravity" if args.gravity else "--no-gravity"]
     chosen += ["--full-field"] if args.full_field else []
+    chosen += [] if args.plant_aero == "algebraic" else [f"--plant-aero {args.plant_aero}"]
     if args.plant == "model" and chosen:
         raise ParameterError(f"{chosen[0]}: the control model as the plant (--plant model) has the quasi-steady "
                              "aerodynamic surface, no gravity and one wind for the disc; use --plant dq")
@@ -137,7 +141,8 @@ def plant_options(args: argparse.Namespace) -> PlantOptions:
     """The full plant's options from the command line."""
     from ..mpc.closed_loop import PlantOptions
 
-    return PlantOptions(dynamic_inflow=args.dynamic_inflow, dynamic_stall=args.dynamic_stall, gravity=args.gravity)
+    return PlantOptions(dynamic_inflow=args.dynamic_inflow, dynamic_stall=args.dynamic_stall, gravity=args.gravity,
+                        aero=args.plant_aero)
 
 
 def nmpc_settings(args: argparse.Namespace, grid: str) -> NmpcSettings:

@@ -354,7 +354,8 @@ def steady_state(model: TurbineModel, wind: float, pitch: float = 0.0, *, power:
         raise ParameterError("trim: give a power target or a prescribed rotor speed, not both")
     if model.preset.frame == "abc":
         twin = build_model(model.turbine, "dq", sections=model.blade.n_sections, pitch_input=model.pitch_input,
-                           shear_exponent=model.shear_exponent, prefix=str(model.meta.get("prefix", "")))
+                           shear_exponent=model.shear_exponent, prefix=str(model.meta.get("prefix", "")),
+                           aero=model.aero)   # the same algebraic variables
         op = steady_state(twin, wind, pitch, power=power, rotor_speed=rotor_speed, tol=tol, max_iter=max_iter)
         x = dq_to_abc(twin.dae.state_names, model.dae.state_names, op.x, model.turbine)
         u = input_vector(model, wind, op.pitch)

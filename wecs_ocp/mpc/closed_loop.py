@@ -56,12 +56,14 @@ from .baseline import GainScheduledPi, PiSettings, power_resonance
 from .estimator import EkfSettings, ExtendedKalmanFilter
 from .model import ControlModel, control_model
 from .nmpc import MpcSolveError, MpcStep, NmpcController, NmpcSettings
-from .plant import ModelPlant, PlantSample, SampledPlant
+from .plant import PLANT_TOLERANCE, ModelPlant, PlantSample, SampledPlant
 
 COLUMNS = ("time", "wind", "power", "generator_speed", "rotor_speed", "pitch", "pitch_rate", "current", "current_max",
            "voltage", "command", "tower_top_acc", "tower_base_moment", "lss_torque", "blade_root_moment", "wind_estimate")
 #: the controllers of :func:`run_closed_loop`
 CONTROLLERS = ("mpc", "baseline", "pi", "rosco")
+#: the full plant's aerodynamic forms (:attr:`PlantOptions.aero`)
+PLANT_AERO = tuple(PLANT_TOLERANCE)
 
 
 @dataclass(frozen=True)
@@ -78,17 +80,26 @@ class PlantOptions:
     gravity : bool, optional
         Gravity (the turbine file's ``environment.g``) on the plant's blade sections as they turn,
         the plant turbine's ``environment.gravity``; None: the turbine file's.
+    aero : {"algebraic", "rootfinder"}
+        The section BEM's inflow angles as the plant DAE's algebraic variables, integrated by IDAS
+        (default), or solved by CasADi's rootfinder inside every residual evaluation, the ODE form
+        integrated by CVODES. The same equations; the algebraic form at its tolerance
+        (:data:`~.plant.PLANT_TOLERANCE`) is the closer to a tight reference and a third of the
+        cost per sample (``python benchmarks/bench_plant.py``).
     """
 
     dynamic_inflow: str = "none"
     dynamic_stall: str = "none"
     gravity: bool | None = None
+    aero: str = "algebraic"
 
     def __post_init__(self) -> None:
         for label, value, allowed in (("dynamic_inflow", self.dynamic_inflow, DYNAMIC_INFLOW),
                                       ("dynamic_stall", self.dynamic_stall, DYNAMIC_STALL)):
             if value not in allowed:
                 raise ParameterError(f"PlantOptions: {label} '{value}' is not known; expected one of {', '.join(allowed)}")
+        if self.aero not in PLANT_AERO:
+            raise ParameterError(f"PlantOptions: aero '{self.aero}' is not known; expected one of {', '.join(PLANT_AERO)}")
         if self.gravity is not None and not isinstance(self.gravity, bool):
             raise ParameterError(f"PlantOptions: gravity must be True, False or None (the turbine file's), got "
                                  f"{self.gravity!r}")
@@ -107,7 +118,8 @@ class PlantOptions:
     def describe(self, turbine: Turbine, full_field: bool) -> dict[str, str | bool]:
         """The options as the plant runs them (gravity resolved against ``turbine``), for a JSON echo."""
         return {"dynamic_inflow": self.dynamic_inflow, "dynamic_stall": self.dynamic_stall,
-                "gravity": bool(self.plant_turbine(turbine).environment.gravity), "full_field": full_field}
+                "gravity": bool(self.plant_turbine(turbine).environment.gravity), "full_field": full_field,
+                "plant_aero": self.aero}
 
 
 @dataclass(frozen=True)
@@ -211,7 +223,7 @@ def closed_loop_plant(turbine: Turbine, settings: ClosedLoopSettings, controller
         return ModelPlant(model, settings.sample_time, pitch_input=pitch_input)
     o = settings.plant_options
     full = build_model(o.plant_turbine(turbine), settings.plant, pitch_input=pitch_input, dynamic_inflow=o.dynamic_inflow,
-                       dynamic_stall=o.dynamic_stall, wind_box=box, sections=settings.plant_sections)
+                       dynamic_stall=o.dynamic_stall, wind_box=box, sections=settings.plant_sections, aero=o.aero)
     return SampledPlant(full, settings.sample_time, roles=() if model is None else model.state_roles)
 
 

@@ -45,7 +45,7 @@ def open_loop_mismatch(turbine: Turbine, *, wind0: float | None = None, wind1: f
     wind0 = wind1 - 1.0 if wind0 is None else wind0
     op = operating_point(build_model(turbine, "dq"), wind0)
     pitch = op.pitch
-    full = SampledPlant(build_model(turbine, "dq", pitch_input="voltage"), sample_time)
+    full = SampledPlant(build_model(turbine, "dq", pitch_input="voltage", aero="algebraic"), sample_time)
     reduced = ModelPlant(control_model(turbine), sample_time)
     n = int(round(t_end / sample_time))
     t = sample_time * np.arange(n + 1)

@@ -1,7 +1,8 @@
 """The plants of the closed loop: the full turbine DAE (or the control model) under sample-and-hold.
 
-:class:`SampledPlant` builds ONE CasADi integrator over one sample interval (CVODES, BDF: the
-``dq``/``paper`` models are stiff and have no algebraic variables; IDAS when they do) with the
+:class:`SampledPlant` builds ONE CasADi integrator over one sample interval (BDF: IDAS when the
+model has algebraic variables, as the closed loop's plant does, its section inflow angles
+(``aero="algebraic"``); CVODES for the ODE form, where the BEM is solved inside every residual) with the
 held inputs and the wind at both ends of the interval as parameters; the wind is linear over the
 interval (exact for a wind series sampled at the sample time). A plant built with a wind box
 (``build_model(..., wind_box=)``) has an input of role ``time``, the box's clock: the integrator
@@ -39,6 +40,11 @@ from .model import ControlModel
 RECORDED = ("electrical_power", "generator_speed", "rotor_speed", "tower_top_acc", "tower_base_moment", "lss_torque")
 #: wind step (m/s) of the plant trim's continuation along the rated-power schedule
 CONTINUATION_STEP = 2.0
+#: the integrator tolerance (rtol = atol) of a plant by its aerodynamic form (``TurbineModel.aero``).
+#: The algebraic inflow angles at 1e-5 (IDAS) are closer to a 1e-8 reference than the ODE form at
+#: 1e-4 (CVODES, the BEM solved in every residual) on every recorded signal, at a third of its cost
+#: per sample (``python benchmarks/bench_plant.py``).
+PLANT_TOLERANCE = {"algebraic": 1e-5, "rootfinder": 1e-4}
 
 
 @dataclass
@@ -69,10 +75,10 @@ class SampledPlant:
     model : TurbineModel
         Built with ``pitch_input="voltage"`` (MPC) or ``"angle"`` (PI).
     sample_time : float (s)
-    rtol, atol : float
-        Integrator tolerances (default 1e-4: with 1e-6 the gear-mesh deflections, of order 1e-6 m,
-        drive CVODES to 40 times as many steps, 0.7 s per 50 ms sample of the dq plant against
-        85 ms).
+    rtol, atol : float, optional
+        Integrator tolerances; by default :data:`PLANT_TOLERANCE` of the model's aerodynamic form.
+        With 1e-6 the gear-mesh deflections, of order 1e-6 m, drive the ODE form's CVODES to 40
+        times as many steps (0.7 s per 50 ms sample of the dq plant against 85 ms).
     max_order : int
         Largest BDF order (default 2, the highest A-stable one). The 1 %-damped planet-mesh modes
         (2.26 kHz) sit near the imaginary axis, where BDF orders 3 to 5 are not stable at the step
@@ -87,7 +93,7 @@ class SampledPlant:
         :meth:`full_state` (full-state feedback).
     """
 
-    def __init__(self, model: TurbineModel, sample_time: float, *, rtol: float = 1e-4, atol: float = 1e-4,
+    def __init__(self, model: TurbineModel, sample_time: float, *, rtol: float | None = None, atol: float | None = None,
                  max_order: int = 2, roles: tuple[str, ...] = ()) -> None:
         if not sample_time > 0:
             raise ParameterError(f"SampledPlant: sample_time must be positive, got {sample_time}")
@@ -111,9 +117,15 @@ class SampledPlant:
             for i in self._torque:
                 u[i] = par[4]
             return ca.vertcat(*u)
-        self._integrator = dae_integrator(dae, sample_time, inputs, 5 if self._torque else 4, rtol=rtol, atol=atol,
+        tol = PLANT_TOLERANCE.get(model.aero, PLANT_TOLERANCE["rootfinder"])
+        self._integrator = dae_integrator(dae, sample_time, inputs, 5 if self._torque else 4,
+                                          rtol=tol if rtol is None else rtol, atol=tol if atol is None else atol,
                                           max_order=max_order, name="plant")
+        xs, us, zs = ca.MX.sym("x", dae.n_x), ca.MX.sym("u", dae.n_u), ca.MX.sym("z", dae.n_z)
         self._z = np.zeros(dae.n_z)
+        alg = dae.function(0.0, xs, zs, us, ca.MX(0, 1))[1]
+        self._alg_inputs = np.unique(np.array(ca.jacobian_sparsity(alg, us).get_col(), dtype=int))
+        self._end: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None   # the last step's (xf, its inputs, zf)
         sig = model.signals
         names = [sig[r] for r in RECORDED]
         blades = range(1, model.n_blades + 1) if not model.collective else [1]
@@ -125,16 +137,39 @@ class SampledPlant:
         names += [sig["electromagnetic_torque"]] if self._torque else []
         self._nb = len(list(blades))
         rows = [dae.index("y", n) for n in names]
-        xs, us = ca.MX.sym("x", dae.n_x), ca.MX.sym("u", dae.n_u)
-        y_all = dae.output_function(0.0, xs, ca.MX(dae.n_z, 1), us, ca.MX(0, 1))
-        self._y = ca.Function("measure", [xs, us], [y_all[rows]])
+        y_all = dae.output_function(0.0, xs, zs, us, ca.MX(0, 1))
+        self._y = ca.Function("measure", [xs, zs, us], [y_all[rows]])
         self._has_root = "blade1_root_flap_moment" in sig
-        self._full = _full_state_map(model, xs, us, y_all, tuple(roles)) if roles else None
+        self._full = _full_state_map(model, xs, zs, us, y_all, tuple(roles)) if roles else None
 
     @property
     def torque_commanded(self) -> bool:
         """Whether the plant's generator takes a torque command (input role ``generator_torque_ref``)."""
         return bool(self._torque)
+
+    def algebraic(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The algebraic variables consistent with state ``x`` and inputs ``u``: IDAS's own at the
+        end of the last step when ``x`` is its final state and the inputs the algebraic equations
+        read (the wind, a box's clock) are the same, else the section inflow angles from the blocks'
+        own bracketed BEM solvers (``Dae.algebraic_guess``, the ODE form's; about 1 ms). Empty for
+        an ODE plant.
+
+        Raises
+        ------
+        SimulationError
+            The values are not finite.
+        """
+        dae = self.model.dae
+        if not dae.n_z:
+            return self._z
+        if self._end is not None and np.array_equal(x, self._end[0]) and np.array_equal(u[self._alg_inputs], self._end[1]):
+            return self._end[2]
+        z = np.array(dae.algebraic_guess(0.0, x, self._z, u, ca.DM(0, 1))).ravel()
+        if not np.all(np.isfinite(z)):
+            raise SimulationError(f"{dae.name}: the algebraic variables ({dae.algebraic_names[0]}, ...) consistent with "
+                                  "the state are not finite; the plant left the region the model covers")
+        self._z = z
+        return z
 
     def input_vector(self, command: float, wind: float, time: float = 0.0, torque: float = 0.0) -> np.ndarray:
         """The DAE's inputs: the collective ``command``, the hub ``wind`` (m/s), the grid at 1 pu where
@@ -187,7 +222,10 @@ class SampledPlant:
                      ["command", "wind0", "wind1", "time", "torque"])
         par = [command, wind0, wind1, time] + ([torque] if self._torque else [])
         try:
-            res = self._integrator(x0=x, p=par, z0=self._z) if self.model.dae.n_z else self._integrator(x0=x, p=par)
+            if self.model.dae.n_z:
+                res = self._integrator(x0=x, p=par, z0=self.algebraic(x, self.input_vector(command, wind0, time, torque)))
+            else:
+                res = self._integrator(x0=x, p=par)
         except (RuntimeError, KeyboardInterrupt) as exc:
             if is_interrupt(exc):
                 raise Interrupted(f"{self.model.dae.name}: interrupted during a sample") from None
@@ -196,6 +234,9 @@ class SampledPlant:
         xf = np.array(res["xf"]).ravel()
         if not np.all(np.isfinite(xf)):
             raise SimulationError(f"{self.model.dae.name}: non-finite state after one sample")
+        if self.model.dae.n_z:
+            u_end = self.input_vector(command, wind1, time + self.sample_time, torque)
+            self._end = (xf, u_end[self._alg_inputs], np.array(res["zf"]).ravel())
         return xf
 
     def full_state(self, x: np.ndarray, command: float, wind: float, time: float = 0.0) -> np.ndarray:
@@ -212,12 +253,14 @@ class SampledPlant:
             raise ParameterError(f"{self.model.dae.name}: full-state feedback needs the control model's state roles "
                                  "(SampledPlant(..., roles=control_model.state_roles)) and the dq generator's rotor fluxes; "
                                  "the paper plant's generator is in the abc frame: use the EKF (estimator 'ekf')")
-        return np.array(self._full(x, self.input_vector(command, wind, time))).ravel()
+        u = self.input_vector(command, wind, time)
+        return np.array(self._full(x, self.algebraic(x, u), u)).ravel()
 
     def sample(self, x: np.ndarray, command: float, wind: float, time: float = 0.0, torque: float = 0.0) -> PlantSample:
         """Measurements and loads at state ``x`` (the command, hub wind, time (s) and torque command
         (N m) at that instant)."""
-        y = list(np.array(self._y(x, self.input_vector(command, wind, time, torque))).ravel())
+        u = self.input_vector(command, wind, time, torque)
+        y = list(np.array(self._y(x, self.algebraic(x, u), u)).ravel())
         nb, k = self._nb, len(RECORDED)
         pitch, rate = y[k:k + nb], y[k + nb:k + 2 * nb]
         rest = y[k + 2 * nb:]
@@ -231,10 +274,10 @@ class SampledPlant:
                            blade_root_moment=root, voltage=voltage, generator_torque=gen_torque)
 
 
-def _full_state_map(model: TurbineModel, xs: ca.MX, us: ca.MX, y_all: ca.MX,
+def _full_state_map(model: TurbineModel, xs: ca.MX, zs: ca.MX, us: ca.MX, y_all: ca.MX,
                     roles: tuple[str, ...]) -> ca.Function | None:
     """The control model's states, given by their ``roles`` (:attr:`~.model.ControlModel.state_roles`),
-    as a Function of the plant's (x, u). Every plant variable is found by its role.
+    as a Function of the plant's (x, z, u). Every plant variable is found by its role.
 
     Rotor and generator speeds, the drivetrain's twist as the shaft torque over the equivalent
     stiffness, the collective edge (flap) mode as the blades' mean projection of their edgewise
@@ -282,7 +325,7 @@ def _full_state_map(model: TurbineModel, xs: ca.MX, us: ca.MX, y_all: ca.MX,
     if missing:
         raise ParameterError(f"{dae.name}: full-state feedback has no map for the control model's state role(s) "
                              f"{', '.join(missing)}; it maps {', '.join(values)}")
-    return ca.Function("full_state", [xs, us], [ca.vertcat(*[values[r] for r in roles])])
+    return ca.Function("full_state", [xs, zs, us], [ca.vertcat(*[values[r] for r in roles])])
 
 
 def _interleaved(xs: ca.MX, dae, roles: tuple[str, str], blade: int) -> ca.MX:
