@@ -165,34 +165,47 @@ def do_mpc_controller(model, settings: NmpcSettings):  # noqa: ANN001, ANN201
     return step
 
 
-def measure(t_end: float) -> tuple[dict[str, tuple], object, NmpcSettings]:
+def measure(t_end: float) -> tuple[dict[str, tuple], object, NmpcSettings, dict[str, float]]:
     """Every controller's closed loop over ``t_end`` s: (name -> (solve times, iterations, power,
-    moves, failures), the control model, the settings)."""
+    moves, failures), the control model, the settings, name -> construction time (s) of our IPOPT
+    and RTI controllers and of do-mpc's)."""
     turbine = load_turbine()
     model = control_model(turbine)
     wind = turbulence(reference_wind(turbine), t_end + 1.0, seed=1, hub_height=turbine.turbine.hub_height, ti=0.14, dt=TS)
     n = int(round(t_end / TS))
     plant = ModelPlant(model, TS)
     settings = NmpcSettings(sample_time=TS, horizon_steps=N, collocation_degree=2)
-    rows = {"wecs-ocp IPOPT": closed_loop(ours(model, "ipopt")[1], plant, model, wind, n),
-            "do-mpc IPOPT": closed_loop(do_mpc_controller(model, settings), plant, model, wind, n),
+    builds = {}   # the controllers' construction times (s)
+    for name, make in (("wecs-ocp IPOPT", lambda: ours(model, "ipopt")),
+                       ("wecs-ocp RTI", lambda: ours(model, "rti", "hpipm", graded_stages(N))),
+                       ("do-mpc IPOPT", lambda: (None, do_mpc_controller(model, settings)))):
+        start = time.perf_counter()
+        builds[name] = (make()[1], time.perf_counter() - start)
+    rows = {"wecs-ocp IPOPT": closed_loop(builds["wecs-ocp IPOPT"][0], plant, model, wind, n),
+            "do-mpc IPOPT": closed_loop(builds["do-mpc IPOPT"][0], plant, model, wind, n),
             "wecs-ocp fatrop": closed_loop(ours(model, "fatrop")[1], plant, model, wind, n),
             "IPOPT graded": closed_loop(ours(model, "ipopt", stages=graded_stages(N))[1], plant, model, wind, n),
-            "wecs-ocp RTI": closed_loop(ours(model, "rti", "hpipm", graded_stages(N))[1], plant, model, wind, n),
+            "wecs-ocp RTI": closed_loop(builds["wecs-ocp RTI"][0], plant, model, wind, n),
             "RTI 40 stages": closed_loop(ours(model, "rti", "hpipm")[1], plant, model, wind, n),
             "RTI qrqp": closed_loop(ours(model, "rti", "qrqp", graded_stages(N))[1], plant, model, wind, n)}
-    return rows, model, settings
+    return rows, model, settings, {k: v[1] for k, v in builds.items()}
 
 
 def run(quick: bool) -> list[dict]:
     """The figures of ``python -m benchmarks``: the speed-up over do-mpc, and the real-time ratios."""
     from benchmarks.report import figure
 
-    rows, _, _ = measure(3.0 if quick else 6.0)
+    rows, model, settings, builds = measure(3.0 if quick else 6.0)
     med = {k: float(np.median(v[0])) for k, v in rows.items()}
     worst = {k: float(np.max(v[0])) for k, v in rows.items()}
+    cost = {k: closed_loop_cost(v[2], v[3], model, settings) for k, v in rows.items()}
+    realtime = figure("NMPC median solve, the real-time controller (RTI) against do-mpc's converged IPOPT", med["wecs-ocp RTI"],
+                      "s", "do-mpc 5.1", med["do-mpc IPOPT"], target=5.0)
+    realtime.update(closed_loop_cost=cost["wecs-ocp RTI"], peer_closed_loop_cost=cost["do-mpc IPOPT"],
+                    ipopt_closed_loop_cost=cost["wecs-ocp IPOPT"], **{f"build_s {k}": v for k, v in builds.items()})
     return [figure("NMPC median solve, IPOPT (same model, horizon, cost, IPOPT options)", med["wecs-ocp IPOPT"], "s",
                    "do-mpc 5.1", med["do-mpc IPOPT"], target=2.0),
+            realtime,
             figure("NMPC median solve, real-time iteration (HPIPM, graded grid)", med["wecs-ocp RTI"], "s",
                    "20 % of the sample time", 0.2 * TS, target=1.0),
             figure("NMPC largest solve, real-time iteration (HPIPM, graded grid)", worst["wecs-ocp RTI"], "s",
@@ -270,7 +283,7 @@ def main(argv: list[str] | None = None) -> int:
         return compare_rti_grids(args.t_end)
     if args.plant_tolerances:
         return compare_plant_tolerances(args.t_end, args.qp_iterations)
-    rows, model, settings = measure(args.t_end)
+    rows, model, settings, builds = measure(args.t_end)
     n = int(round(args.t_end / TS))
     P_r = model.params["rated_power"]
     print(f"{n} samples of {TS * 1e3:g} ms, horizon {N} ({N * TS:g} s), {reference_wind(load_turbine()):g} m/s TI 0.14 "
@@ -283,6 +296,7 @@ def main(argv: list[str] | None = None) -> int:
               f"{np.max(t) / TS:8.2f} {np.median(it):6.0f} {fails:6d} {cost:9.3f} {np.sqrt(np.mean((pw - P_r) ** 2)) / 1e3:9.1f}")
     ratio = np.median(rows["do-mpc IPOPT"][0]) / np.median(rows["wecs-ocp IPOPT"][0])
     print(f"median solve time, do-mpc / wecs-ocp: {ratio:.2f}x")
+    print("construction: " + ", ".join(f"{k} {v:.2f} s" for k, v in builds.items()))
     return 0
 
 

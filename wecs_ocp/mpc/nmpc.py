@@ -520,10 +520,14 @@ class NmpcController:
     def _make_solvers(self, nlp: dict, layout: dict) -> tuple[ca.Function, Callable[[], ca.Function] | None]:
         """The solver of the settings and the maker of its cold retry (None for the RTI), which
         :meth:`step` calls on the first failure only: building an NLP solver costs seconds (the
-        Hessian's common subexpressions), a retry is rare. ``layout`` is the stage structure (N, nx,
+        exact Hessian), a retry is rare. ``layout`` is the stage structure (N, nx,
         nu, ng) that fatrop and HPIPM exploit."""
         s = self.settings
-        cse = {"common_options": {"final_options": {"cse": True}}}   # common subexpressions: Hessian 3.1 -> 2.2 ms
+        # the common subexpressions of f and g eliminated once, before the derivatives are built: the
+        # IPOPT solver's construction takes 2.5 s instead of 13 s with CasADi's elimination in every
+        # generated function (final_options cse), its Hessian and Jacobian evaluate as fast or faster
+        # (python benchmarks/bench_mpc.py prints the construction times)
+        nlp = {**nlp, "f": ca.cse(nlp["f"]), "g": ca.cse(nlp["g"])}
         if s.solver == "ipopt":
             opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": s.max_iter,
                     "ipopt.tol": s.tol, "ipopt.acceptable_tol": 1e3 * s.tol, "ipopt.acceptable_iter": 2,
@@ -531,13 +535,13 @@ class NmpcController:
                     "ipopt.warm_start_mult_bound_push": 1e-8, "ipopt.mu_init": 1e-3,
                     # AMD ordering: MUMPS's symbolic analysis, redone at every call, is a third of a solve
                     "ipopt.nlp_scaling_method": "gradient-based", "ipopt.mumps_pivot_order": 0,
-                    "error_on_fail": False, **cse}
+                    "error_on_fail": False}
             cold = {k: v for k, v in opts.items() if not k.startswith("ipopt.warm_start") and k != "ipopt.mu_init"}
             return ca.nlpsol("nmpc", "ipopt", nlp, opts), lambda: ca.nlpsol("nmpc_cold", "ipopt", nlp, cold)
         if s.solver == "fatrop":
             # fatrop (in the CasADi wheel) takes the primal guess but no multipliers and no acceptable level
             base = {"structure_detection": "manual", **layout, "equality": list(self._lbg == self._ubg),
-                    "print_time": False, "error_on_fail": False, **cse}
+                    "print_time": False, "error_on_fail": False}
             fo = {"print_level": 0, "max_iter": s.max_iter, "tol": s.tol}
             return (ca.nlpsol("nmpc", "fatrop", nlp, {**base, "fatrop": {**fo, "mu_init": 1e-3, "bound_push": 1e-8}}),
                     lambda: ca.nlpsol("nmpc_cold", "fatrop", nlp, {**base, "fatrop": fo}))
@@ -546,7 +550,7 @@ class NmpcController:
                    "osqp": {"error_on_fail": False,
                             "osqp": {"verbose": False, "eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 4000}}}[s.qp_solver]
         opts = {"max_iter": s.sqp_iterations, "qpsol": s.qp_solver, "qpsol_options": qp_opts, "print_header": False,
-                "print_iteration": False, "print_status": False, "print_time": False, "error_on_fail": False, **cse}
+                "print_iteration": False, "print_status": False, "print_time": False, "error_on_fail": False}
         if self._gauss_newton is not None:
             opts["hess_lag"] = self._gauss_newton
         return ca.nlpsol("nmpc_rti", "sqpmethod", nlp, opts), None
