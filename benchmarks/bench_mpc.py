@@ -77,7 +77,9 @@ def closed_loop(step, plant, model, wind, n):  # noqa: ANN001, ANN201
 
 
 def ours(model, solver, qp_solver="hpipm", stages=None, **options):  # noqa: ANN001, ANN201
-    """Our controller and its step function; ``options`` further :class:`NmpcSettings` fields."""
+    """Our controller, its step function and the QP's shares of the solve times (the RTI's; NaN
+    for a full solve); ``options`` further :class:`NmpcSettings` fields."""
+    qp_shares: list[float] = []
     ctl = NmpcController(model, NmpcSettings(sample_time=TS, horizon_steps=len(stages) if stages else N,
                                              stage_lengths=stages, collocation_degree=2, solver=solver,
                                              qp_solver=qp_solver, **options))
@@ -85,10 +87,11 @@ def ours(model, solver, qp_solver="hpipm", stages=None, **options):  # noqa: ANN
     def step(x, v, u_prev):  # noqa: ANN001, ANN202
         try:
             st = ctl.step(x, v)
+            qp_shares.append(st.solver_times.get("QP", float("nan")) / st.solve_time)
             return st.u, st.iterations, True, st.solve_time
         except MpcSolveError as exc:   # the solve time leaves out the cold retry's one-off construction
             return exc.fallback.u if exc.fallback else u_prev, 0, False, exc.solve_time
-    return ctl, step
+    return ctl, step, qp_shares
 
 
 def do_mpc_controller(model, settings: NmpcSettings):  # noqa: ANN001, ANN201
@@ -167,8 +170,9 @@ def do_mpc_controller(model, settings: NmpcSettings):  # noqa: ANN001, ANN201
 
 def measure(t_end: float) -> tuple[dict[str, tuple], object, NmpcSettings, dict[str, float]]:
     """Every controller's closed loop over ``t_end`` s: (name -> (solve times, iterations, power,
-    moves, failures), the control model, the settings, name -> construction time (s) of our IPOPT
-    and RTI controllers and of do-mpc's)."""
+    moves, failures), the control model, the settings, and a dict: ``build_s NAME``, the
+    construction time (s) of our IPOPT and RTI controllers and of do-mpc's, and
+    ``rti_qp_share_median``, the QP's median share of the RTI's solve time)."""
     turbine = load_turbine()
     model = control_model(turbine)
     wind = turbulence(reference_wind(turbine), t_end + 1.0, seed=1, hub_height=turbine.turbine.hub_height, ti=0.14, dt=TS)
@@ -178,17 +182,18 @@ def measure(t_end: float) -> tuple[dict[str, tuple], object, NmpcSettings, dict[
     builds = {}   # the controllers' construction times (s)
     for name, make in (("wecs-ocp IPOPT", lambda: ours(model, "ipopt")),
                        ("wecs-ocp RTI", lambda: ours(model, "rti", "hpipm", graded_stages(N))),
-                       ("do-mpc IPOPT", lambda: (None, do_mpc_controller(model, settings)))):
+                       ("do-mpc IPOPT", lambda: (None, do_mpc_controller(model, settings), []))):
         start = time.perf_counter()
-        builds[name] = (make()[1], time.perf_counter() - start)
-    rows = {"wecs-ocp IPOPT": closed_loop(builds["wecs-ocp IPOPT"][0], plant, model, wind, n),
-            "do-mpc IPOPT": closed_loop(builds["do-mpc IPOPT"][0], plant, model, wind, n),
+        builds[name] = (make(), time.perf_counter() - start)
+    rows = {"wecs-ocp IPOPT": closed_loop(builds["wecs-ocp IPOPT"][0][1], plant, model, wind, n),
+            "do-mpc IPOPT": closed_loop(builds["do-mpc IPOPT"][0][1], plant, model, wind, n),
             "wecs-ocp fatrop": closed_loop(ours(model, "fatrop")[1], plant, model, wind, n),
             "IPOPT graded": closed_loop(ours(model, "ipopt", stages=graded_stages(N))[1], plant, model, wind, n),
-            "wecs-ocp RTI": closed_loop(builds["wecs-ocp RTI"][0], plant, model, wind, n),
+            "wecs-ocp RTI": closed_loop(builds["wecs-ocp RTI"][0][1], plant, model, wind, n),
             "RTI 40 stages": closed_loop(ours(model, "rti", "hpipm")[1], plant, model, wind, n),
             "RTI qrqp": closed_loop(ours(model, "rti", "qrqp", graded_stages(N))[1], plant, model, wind, n)}
-    return rows, model, settings, {k: v[1] for k, v in builds.items()}
+    qp_share = float(np.median(builds["wecs-ocp RTI"][0][2]))
+    return rows, model, settings, {**{f"build_s {k}": v[1] for k, v in builds.items()}, "rti_qp_share_median": qp_share}
 
 
 def run(quick: bool) -> list[dict]:
@@ -202,7 +207,7 @@ def run(quick: bool) -> list[dict]:
     realtime = figure("NMPC median solve, the real-time controller (RTI) against do-mpc's converged IPOPT", med["wecs-ocp RTI"],
                       "s", "do-mpc 5.1", med["do-mpc IPOPT"], target=5.0)
     realtime.update(closed_loop_cost=cost["wecs-ocp RTI"], peer_closed_loop_cost=cost["do-mpc IPOPT"],
-                    ipopt_closed_loop_cost=cost["wecs-ocp IPOPT"], **{f"build_s {k}": v for k, v in builds.items()})
+                    ipopt_closed_loop_cost=cost["wecs-ocp IPOPT"], **builds)
     return [figure("NMPC median solve, IPOPT (same model, horizon, cost, IPOPT options)", med["wecs-ocp IPOPT"], "s",
                    "do-mpc 5.1", med["do-mpc IPOPT"], target=2.0),
             realtime,
@@ -296,7 +301,7 @@ def main(argv: list[str] | None = None) -> int:
               f"{np.max(t) / TS:8.2f} {np.median(it):6.0f} {fails:6d} {cost:9.3f} {np.sqrt(np.mean((pw - P_r) ** 2)) / 1e3:9.1f}")
     ratio = np.median(rows["do-mpc IPOPT"][0]) / np.median(rows["wecs-ocp IPOPT"][0])
     print(f"median solve time, do-mpc / wecs-ocp: {ratio:.2f}x")
-    print("construction: " + ", ".join(f"{k} {v:.2f} s" for k, v in builds.items()))
+    print(", ".join(f"{k} {v:.3g}" for k, v in builds.items()))
     return 0
 
 

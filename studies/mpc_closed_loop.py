@@ -246,13 +246,13 @@ def _reporter(sweep: Sweep):  # noqa: ANN202
 
 
 def _finished(sweep: Sweep) -> list[dict]:
-    """The finished runs of the sweep: settings, seed and result of each."""
+    """The finished runs of the sweep: settings, seed, result and wall time (s, ``wall_time_s``) of each."""
     out = []
     for case in sweep.cases:
         if finished(sweep.results_dir, case):
-            result = read_json(sweep.results_dir / case.result_name)["result"]
-            result = {k: float("nan") if v is None else v for k, v in result.items()}   # JSON keeps NaN as null
-            out.append({**case.settings, "seed": case.seed, **result})
+            stored = read_json(sweep.results_dir / case.result_name)
+            result = {k: float("nan") if v is None else v for k, v in stored["result"].items()}   # JSON keeps NaN as null
+            out.append({**case.settings, "seed": case.seed, **result, "wall_time_s": stored["meta"]["wall_time_s"]})
     return out
 
 

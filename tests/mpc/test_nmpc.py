@@ -130,6 +130,9 @@ def test_sqp_on_hpipm_converges_to_the_ipopt_optimum(cmodel, converged):
     # sqpmethod stops on absolute tolerances (1e-6): with w_power 10 that is 1.1e-5 of
     # the cost above IPOPT's (tol 1e-8), with 20 or 40 iterations alike
     assert sqp.cost == pytest.approx(ref.cost, rel=2e-5)
+    # the solver's breakdown of its call: the 20 QPs inside the step's wall clock
+    assert 0 < sqp.solver_times["QP"] <= sqp.solve_time
+    assert ref.solver_times["nlp_hess_l"] <= ref.solve_time
 
 
 def test_settings_reject_unknown_solvers_and_zero_iterations():

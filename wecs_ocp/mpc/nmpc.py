@@ -351,7 +351,9 @@ class MpcStep:
     """One NMPC solve: the first pitch input ``u`` (the motor voltage, V, or the pitch reference, rad),
     the plan (states (N+1, nx), inputs (N,)),
     solver status, success, iteration count, solve time (s, wall clock of the solver call),
-    cost, and whether it is a fallback (the shifted previous plan)."""
+    cost, and whether it is a fallback (the shifted previous plan). ``solver_times``: the solver's
+    own breakdown of its last call (s) by part, CasADi's ``t_wall_*`` statistics without the
+    prefix (IPOPT: ``nlp_hess_l``, ``nlp_jac_g``, ...; the RTI: ``QP``, ``nlp_jac_fg``, ...)."""
 
     u: float
     plan_x: np.ndarray
@@ -363,6 +365,7 @@ class MpcStep:
     cost: float
     fallback: bool = False
     violations: tuple[str, ...] = field(default=())
+    solver_times: dict[str, float] = field(default_factory=dict)
 
 
 class MpcSolveError(MpcError):
@@ -701,8 +704,9 @@ class NmpcController:
                                 + ". Check the state estimate against the limits, or loosen the hard constraints",
                                 status, violations, fallback, elapsed)
         Xp, Up = (np.array(v) for v in self._w_fn(w))
+        times = {k[len("t_wall_"):]: float(v) for k, v in self._solver.stats().items() if k.startswith("t_wall_")}
         step = MpcStep(u=float(Up[0, 0]), plan_x=Xp.T, plan_u=Up.ravel(), status=status, success=True,
-                       iterations=iters, solve_time=elapsed, cost=float(sol["f"]))
+                       iterations=iters, solve_time=elapsed, cost=float(sol["f"]), solver_times=times)
         self._prev = {"x": w, "lam_x": np.array(sol["lam_x"]).ravel(), "lam_g": np.array(sol["lam_g"]).ravel()}
         self._last = step
         self._u_prev = step.u
