@@ -2,7 +2,8 @@
 
 Every steady state of the project (turbine trims, test benches, periodic orbits, the reduced
 model, the aerodynamic surface's quasi-static torsion) is found by :func:`newton` on a residual
-that returns its value and its sparse Jacobian.
+that returns its value and its sparse Jacobian (dense for a small system, where LAPACK's solve
+is quicker than building the sparse matrix).
 """
 from __future__ import annotations
 
@@ -21,8 +22,14 @@ def sparse(J: ca.DM) -> sps.csc_matrix:
     return sps.csc_matrix(J.sparse())
 
 
-def _solve(J: sps.csc_matrix, b: np.ndarray) -> np.ndarray:
-    """J^-1 b by sparse LU, least squares where J is singular."""
+def _solve(J: sps.csc_matrix | np.ndarray, b: np.ndarray) -> np.ndarray:
+    """J^-1 b by sparse LU (a dense J, a small system's, by LAPACK's), least squares where J is singular."""
+    if isinstance(J, np.ndarray):
+        try:
+            step = np.linalg.solve(J, b)
+        except np.linalg.LinAlgError:   # exactly singular
+            step = np.linalg.lstsq(J, b, rcond=None)[0]
+        return step if np.all(np.isfinite(step)) else np.linalg.lstsq(J, b, rcond=None)[0]
     try:
         step = spla.splu(J).solve(b)
     except RuntimeError:   # exactly singular
@@ -30,9 +37,10 @@ def _solve(J: sps.csc_matrix, b: np.ndarray) -> np.ndarray:
     return step if np.all(np.isfinite(step)) else spla.lsqr(J, b)[0]
 
 
-def newton(fun: Callable[[np.ndarray], tuple[np.ndarray, sps.csc_matrix]], w0: np.ndarray, tol: float,
+def newton(fun: Callable[[np.ndarray], tuple[np.ndarray, sps.csc_matrix | np.ndarray]], w0: np.ndarray, tol: float,
             max_iter: int) -> tuple[np.ndarray, np.ndarray, int, str]:
-    """Damped Newton on r(w) = 0 (max-norm); returns (w, r, iterations, status)."""
+    """Damped Newton on r(w) = 0 (max-norm); returns (w, r, iterations, status). ``fun`` gives the
+    residual and its Jacobian, sparse (CSC) or, for a small system, dense."""
     w = w0.copy()
     r, J = fun(w)
     status = "maximum iterations reached"

@@ -40,7 +40,7 @@ from ..model.structure.reduced import blade_mode
 from ..model.turbine import TurbineModel, build_model
 from ..parameters import Turbine
 from .bench import steady_state
-from .newton import newton, sparse
+from .newton import newton
 
 #: the load shapes' wind as a multiple of the rated wind: inside the above-rated range where the
 #: MPC acts (15.75 m/s for the paper's turbine, whose rated wind on its surface is 12.12 m/s)
@@ -110,9 +110,9 @@ class QuasiStaticRotor:
                                 f"{np.degrees(pitch):.2f} deg: the BEM has no solution")
             guess = np.concatenate([np.array(out[5]).ravel(), np.zeros(self.n)])
 
-        def fun(v: np.ndarray) -> tuple[np.ndarray, sps.csc_matrix]:
+        def fun(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             r, J = self._residual(v, par)
-            return np.array(r).ravel(), sparse(J)
+            return np.array(r).ravel(), J.full()   # 2 x sections unknowns: dense (a CSC copy costs more than the solve)
 
         z, r, _, status = newton(fun, np.asarray(guess, dtype=float), TORSION_TOL, 30)
         if status != "converged":
