@@ -77,9 +77,10 @@ def closed_loop(step, plant, model, wind, n):  # noqa: ANN001, ANN201
 
 
 def ours(model, solver, qp_solver="hpipm", stages=None, **options):  # noqa: ANN001, ANN201
-    """Our controller, its step function and the QP's shares of the solve times (the RTI's; NaN
-    for a full solve); ``options`` further :class:`NmpcSettings` fields."""
-    qp_shares: list[float] = []
+    """Our controller, its step function and the shares of each solve's time spent in the QP (the
+    RTI's; NaN for a full solve) and in the NLP's functions (``{"qp": [...], "functions": [...]}``,
+    from :attr:`MpcStep.solver_times`); ``options`` further :class:`NmpcSettings` fields."""
+    shares: dict[str, list[float]] = {"qp": [], "functions": []}
     ctl = NmpcController(model, NmpcSettings(sample_time=TS, horizon_steps=len(stages) if stages else N,
                                              stage_lengths=stages, collocation_degree=2, solver=solver,
                                              qp_solver=qp_solver, **options))
@@ -87,11 +88,12 @@ def ours(model, solver, qp_solver="hpipm", stages=None, **options):  # noqa: ANN
     def step(x, v, u_prev):  # noqa: ANN001, ANN202
         try:
             st = ctl.step(x, v)
-            qp_shares.append(st.solver_times.get("QP", float("nan")) / st.solve_time)
+            shares["qp"].append(st.solver_times.get("QP", float("nan")) / st.solve_time)
+            shares["functions"].append(sum(v for k, v in st.solver_times.items() if k.startswith("nlp_")) / st.solve_time)
             return st.u, st.iterations, True, st.solve_time
         except MpcSolveError as exc:   # the solve time leaves out the cold retry's one-off construction
             return exc.fallback.u if exc.fallback else u_prev, 0, False, exc.solve_time
-    return ctl, step, qp_shares
+    return ctl, step, shares
 
 
 def do_mpc_controller(model, settings: NmpcSettings):  # noqa: ANN001, ANN201
@@ -172,7 +174,8 @@ def measure(t_end: float) -> tuple[dict[str, tuple], object, NmpcSettings, dict[
     """Every controller's closed loop over ``t_end`` s: (name -> (solve times, iterations, power,
     moves, failures), the control model, the settings, and a dict: ``build_s NAME``, the
     construction time (s) of our IPOPT and RTI controllers and of do-mpc's, and
-    ``rti_qp_share_median``, the QP's median share of the RTI's solve time)."""
+    ``rti_qp_share_median``, the QP's median share of the RTI's solve time, and
+    ``ipopt_function_share_median``, the NLP functions' median share of IPOPT's)."""
     turbine = load_turbine()
     model = control_model(turbine)
     wind = turbulence(reference_wind(turbine), t_end + 1.0, seed=1, hub_height=turbine.turbine.hub_height, ti=0.14, dt=TS)
@@ -192,8 +195,9 @@ def measure(t_end: float) -> tuple[dict[str, tuple], object, NmpcSettings, dict[
             "wecs-ocp RTI": closed_loop(builds["wecs-ocp RTI"][0][1], plant, model, wind, n),
             "RTI 40 stages": closed_loop(ours(model, "rti", "hpipm")[1], plant, model, wind, n),
             "RTI qrqp": closed_loop(ours(model, "rti", "qrqp", graded_stages(N))[1], plant, model, wind, n)}
-    qp_share = float(np.median(builds["wecs-ocp RTI"][0][2]))
-    return rows, model, settings, {**{f"build_s {k}": v[1] for k, v in builds.items()}, "rti_qp_share_median": qp_share}
+    shares = {"rti_qp_share_median": float(np.median(builds["wecs-ocp RTI"][0][2]["qp"])),
+              "ipopt_function_share_median": float(np.median(builds["wecs-ocp IPOPT"][0][2]["functions"]))}
+    return rows, model, settings, {**{f"build_s {k}": v[1] for k, v in builds.items()}, **shares}
 
 
 def run(quick: bool) -> list[dict]:

@@ -216,10 +216,11 @@ def test_the_mpc_beats_the_rosco_like_law_in_turbulence(nrel):
     18 m/s (seed 1, TI 0.14) against the dq plant at 8 blade sections, the MPC (IPOPT, degree 2, EKF,
     persistence) against the ROSCO-like law of the file's DISCON: the validation's targets, power RMS
     error at least 30 % lower, tower-base DEL at least 10 % lower, no more pitch travel (measured
-    57.6 / 107.0 kW, 11.4 / 22.6 MN m, 35.0 / 40.1 deg). About 10 CPU-minutes."""
+    57.2 / 107.1 kW, 11.4 / 22.7 MN m, 35.1 / 40.1 deg; against the ODE-form plant 57.6 / 107.0 kW,
+    11.4 / 22.6 MN m, 35.0 / 40.1 deg). About 7 CPU-minutes."""
     settings = {"mean_wind": 18.0, "t_end": 60.0, "ti": 0.14, "plant": "dq", "sections": 8, "horizon_steps": 40,
                 "collocation_degree": 2, "dynamic_inflow": "none", "dynamic_stall": "none", "gravity": "file",
-                "full_field": False, "series": False}
+                "full_field": False, "series": False, "plant_aero": "algebraic"}
     mpc, law = (closed_loop_case(nrel, {**settings, "controller": c}, 1) for c in ("mpc", "baseline"))
     assert law["law"] == "rosco"
     assert mpc["power_rms_error_w"] < 0.7 * law["power_rms_error_w"]
