@@ -122,8 +122,9 @@ class SampledPlant:
                                           rtol=tol if rtol is None else rtol, atol=tol if atol is None else atol,
                                           max_order=max_order, name="plant")
         xs, us, zs = ca.MX.sym("x", dae.n_x), ca.MX.sym("u", dae.n_u), ca.MX.sym("z", dae.n_z)
-        self._z = np.zeros(dae.n_z)
+        self._z = np.zeros(dae.n_z)   # the last algebraic values found: the next search's start
         alg = dae.function(0.0, xs, zs, us, ca.MX(0, 1))[1]
+        # the inputs the algebraic equations read (the wind, a box's clock): z at a step's end holds for them
         self._alg_inputs = np.unique(np.array(ca.jacobian_sparsity(alg, us).get_col(), dtype=int))
         self._end: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None   # the last step's (xf, its inputs, zf)
         sig = model.signals
