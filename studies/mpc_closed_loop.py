@@ -61,6 +61,7 @@ from wecs_ocp.batch.closed_loop_kind import CONTROLLERS
 from wecs_ocp.batch.store import read_json
 from wecs_ocp.files import atomic_path
 from wecs_ocp.linear.surface import reference_wind
+from wecs_ocp.model.turbine import BEM_FORMS
 from wecs_ocp.mpc.closed_loop import ClosedLoopResult, ClosedLoopSettings
 from wecs_ocp.mpc.model import control_model
 from wecs_ocp.mpc.plots import plot_time_series
@@ -152,7 +153,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="the plant's section BEM: none (quasi-steady, default) or oye (Øye's filters)")
     ap.add_argument("--dynamic-stall", choices=("none", "oye"), default="none",
                     help="the plant's lift: none (static polar, default) or oye (Øye's separation point)")
-    ap.add_argument("--plant-aero", choices=("algebraic", "rootfinder"), default="algebraic",
+    ap.add_argument("--plant-aero", choices=BEM_FORMS, default="algebraic",
                     help="the plant's section inflow angles: algebraic variables (IDAS, default) or solved in every "
                          "residual (the ODE form, CVODES)")
     ap.add_argument("--gravity", action=argparse.BooleanOptionalAction, default=None,

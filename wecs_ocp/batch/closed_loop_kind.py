@@ -19,6 +19,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from ..cache import Cache
+from ..model.turbine import BEM_FORMS
 from ..parameters import Turbine
 from .kinds import KindSpec, Setting, register_kind
 
@@ -90,7 +91,7 @@ register_kind(KindSpec("closed_loop", closed_loop_case, {
     "dynamic_stall": Setting("str", "none", choices=("none", "oye"), help="the plant's lift: static polar or Øye's model"),
     "gravity": Setting("str", "file", choices=tuple(GRAVITY), help="gravity on the plant's blades: the file's, on or off"),
     "full_field": Setting("bool", False, help="a PyConTurb box sampled by the plant's sections"),
-    "plant_aero": Setting("str", "algebraic", choices=("algebraic", "rootfinder"),
+    "plant_aero": Setting("str", "algebraic", choices=BEM_FORMS,
                           help="the plant's section inflow angles: algebraic variables (IDAS) or solved in every "
                                "residual (the ODE form, CVODES)"),
     "horizon_steps": Setting("int", 40, minimum=2, maximum=400, help="NMPC horizon, samples of 50 ms"),

@@ -11,6 +11,7 @@ from ..errors import Interrupted, ParameterError, TrimError, sigint_received
 from ..files import output_dir
 from ..model.aero.dynamic_inflow import DYNAMIC_INFLOW
 from ..model.aero.dynamic_stall import DYNAMIC_STALL
+from ..model.turbine import BEM_FORMS
 from .common import add_json, add_quiet, add_turbine, emit_json, progress, turbine_from
 
 if TYPE_CHECKING:
@@ -52,7 +53,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "filters on the induced velocities); the MPC's model stays quasi-steady")
     p.add_argument("--dynamic-stall", choices=DYNAMIC_STALL, default="none",
                    help="the full plant's lift: none (static polar, the paper's; default) or oye (Øye's separation point)")
-    p.add_argument("--plant-aero", choices=("algebraic", "rootfinder"), default="algebraic",
+    p.add_argument("--plant-aero", choices=BEM_FORMS, default="algebraic",
                    help="the full plant's section inflow angles: algebraic variables of the DAE, integrated by IDAS "
                         "(default), or solved inside every residual (the ODE form, CVODES; three times the cost)")
     p.add_argument("--gravity", action=argparse.BooleanOptionalAction, default=None,

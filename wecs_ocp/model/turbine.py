@@ -99,6 +99,9 @@ PRESETS: dict[str, Preset] = {
 #: the aerodynamic forms: the section BEM solved inside each block or by the DAE, the surface, or
 #: none (the sections unloaded: the structure alone, for the structural Campbell diagram)
 AERO = ("rootfinder", "algebraic", "surface", "none")
+#: the two forms of the section BEM (the full plant's choice): its inflow angles as the DAE's
+#: algebraic variables, or solved by the rootfinder inside each block (the ODE form)
+BEM_FORMS = ("algebraic", "rootfinder")
 
 
 @dataclass(frozen=True, eq=False)
@@ -840,4 +843,4 @@ def with_options(model: TurbineModel, **changes: object) -> TurbineModel:
     return build_model(model.turbine, preset, **kw)  # type: ignore[arg-type]
 
 
-__all__ = ["PRESETS", "Preset", "TurbineModel", "build_model", "with_options"]
+__all__ = ["AERO", "BEM_FORMS", "PRESETS", "Preset", "TurbineModel", "build_model", "with_options"]

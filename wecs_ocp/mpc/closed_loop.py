@@ -48,7 +48,7 @@ from ..control import RoscoController, RoscoMeasurement, rosco_params_from_turbi
 from ..errors import Interrupted, ParameterError, is_interrupt, sigint_received
 from ..model.aero.dynamic_inflow import DYNAMIC_INFLOW
 from ..model.aero.dynamic_stall import DYNAMIC_STALL
-from ..model.turbine import build_model
+from ..model.turbine import BEM_FORMS, build_model
 from ..parameters import Turbine, with_changes
 from ..wind import WindSeries
 from ..wind_field import WindBox
@@ -56,14 +56,12 @@ from .baseline import GainScheduledPi, PiSettings, power_resonance
 from .estimator import EkfSettings, ExtendedKalmanFilter
 from .model import ControlModel, control_model
 from .nmpc import MpcSolveError, MpcStep, NmpcController, NmpcSettings
-from .plant import PLANT_TOLERANCE, ModelPlant, PlantSample, SampledPlant
+from .plant import ModelPlant, PlantSample, SampledPlant
 
 COLUMNS = ("time", "wind", "power", "generator_speed", "rotor_speed", "pitch", "pitch_rate", "current", "current_max",
            "voltage", "command", "tower_top_acc", "tower_base_moment", "lss_torque", "blade_root_moment", "wind_estimate")
 #: the controllers of :func:`run_closed_loop`
 CONTROLLERS = ("mpc", "baseline", "pi", "rosco")
-#: the full plant's aerodynamic forms (:attr:`PlantOptions.aero`)
-PLANT_AERO = tuple(PLANT_TOLERANCE)
 
 
 @dataclass(frozen=True)
@@ -98,8 +96,8 @@ class PlantOptions:
                                       ("dynamic_stall", self.dynamic_stall, DYNAMIC_STALL)):
             if value not in allowed:
                 raise ParameterError(f"PlantOptions: {label} '{value}' is not known; expected one of {', '.join(allowed)}")
-        if self.aero not in PLANT_AERO:
-            raise ParameterError(f"PlantOptions: aero '{self.aero}' is not known; expected one of {', '.join(PLANT_AERO)}")
+        if self.aero not in BEM_FORMS:
+            raise ParameterError(f"PlantOptions: aero '{self.aero}' is not known; expected one of {', '.join(BEM_FORMS)}")
         if self.gravity is not None and not isinstance(self.gravity, bool):
             raise ParameterError(f"PlantOptions: gravity must be True, False or None (the turbine file's), got "
                                  f"{self.gravity!r}")

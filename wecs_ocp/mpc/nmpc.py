@@ -527,9 +527,9 @@ class NmpcController:
         nu, ng) that fatrop and HPIPM exploit."""
         s = self.settings
         # the common subexpressions of f and g eliminated once, before the derivatives are built: the
-        # IPOPT solver's construction takes 2.5 s instead of 13 s with CasADi's elimination in every
-        # generated function (final_options cse), its Hessian and Jacobian evaluate as fast or faster
-        # (python benchmarks/bench_mpc.py prints the construction times)
+        # IPOPT solver builds in about 1 s (idle) where CasADi's elimination in every generated
+        # function (final_options cse) took about 10 s more, with IPOPT's median solve the same
+        # (0.173 s before, 0.172 s after: the benchmark reports of python -m benchmarks)
         nlp = {**nlp, "f": ca.cse(nlp["f"]), "g": ca.cse(nlp["g"])}
         if s.solver == "ipopt":
             opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": s.max_iter,

@@ -33,7 +33,7 @@ from ..model.drivetrain.generator import synchronous_speed
 from ..model.structure.beam import relative_displacement_map
 from ..model.structure.blade import blade_structure
 from ..model.structure.reduced import blade_mode
-from ..model.turbine import TurbineModel, with_options
+from ..model.turbine import BEM_FORMS, TurbineModel, with_options
 from .model import ControlModel
 
 #: the roles the closed loop records from the plant (TurbineModel.signals keys)
@@ -44,7 +44,7 @@ CONTINUATION_STEP = 2.0
 #: The algebraic inflow angles at 1e-5 (IDAS) are closer to a 1e-8 reference than the ODE form at
 #: 1e-4 (CVODES, the BEM solved in every residual) on every recorded signal, at a third of its cost
 #: per sample (``python benchmarks/bench_plant.py``).
-PLANT_TOLERANCE = {"algebraic": 1e-5, "rootfinder": 1e-4}
+PLANT_TOLERANCE = dict(zip(BEM_FORMS, (1e-5, 1e-4), strict=True))
 
 
 @dataclass
