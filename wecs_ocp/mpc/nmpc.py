@@ -42,14 +42,15 @@ Solvers (``NmpcSettings.solver``):
   one retry from the same guess with IPOPT's default (cold) barrier start, within the same step;
 - ``fatrop``: the same NLP by fatrop with the stage structure given; it takes the shifted
   primal guess but no multipliers, so it needs more iterations than IPOPT here;
-- ``rti``: the real-time iteration, one SQP step of CasADi's ``sqpmethod`` (Gauss-Newton Hessian) from
-  the shifted solution, its QP solved by HPIPM on the stage structure (or qrqp / OSQP) with a
-  fixed amount of work (``NmpcSettings.hpipm_mode``: the closed loop's cost is the controller's,
-  not the run's, only where each QP is solved accurately and the same way every sample); it
-  succeeds whenever its step is finite. Its work per sample is fixed, which is what bounds the
-  worst-case solve time. Its QP costs about (n_x + n_u)^3 per stage, with the collocation points
-  among the stage's variables; the graded grid of :func:`graded_stages` (the same 2 s in 13
-  stages, all but the first four of them four samples long) is what makes it real-time.
+- ``rti``: the real-time iteration (:mod:`.rti`), one full SQP step (Gauss-Newton Hessian) from
+  the shifted solution. Its QP is condensed stage by stage: each stage's collocation points are
+  eliminated through its collocation equations, so that HPIPM's Riccati recursion (or qrqp /
+  OSQP) sees the stage state and the stage's voltage and slack alone, 2 inputs where the NLP
+  has 2 + n_x d, and HPIPM runs a fixed amount of work (``NmpcSettings.hpipm_mode``: the closed
+  loop's cost is the controller's, not the run's, only where each QP is solved the same way
+  every sample). It succeeds whenever its step is finite. Its work per sample is fixed, which
+  is what bounds the worst-case solve time; the graded grid of :func:`graded_stages` (the same
+  2 s in 13 stages, all but the first four of them four samples long) keeps it small.
 
 Stages may be longer than a sample (``NmpcSettings.stage_lengths``): the preview is read at the
 stage starts, a long stage's cost terms weigh as many samples as it spans, and the warm start
@@ -71,6 +72,7 @@ from ..collocation import radau_differentiation
 from ..errors import MpcError, ParameterError
 from ..guards import check_finite
 from .model import ControlModel
+from .rti import RealTimeIteration, StageLayout
 
 #: the NLP's variables are (state - offset) / scale, the offset the model's nominal state: typical
 #: deviations of each state of the control model, by its role, as fractions of the turbine's
@@ -408,123 +410,149 @@ class NmpcController:
 
     # ---- NLP ---------------------------------------------------------------------------------
     def _build(self) -> None:
-        m, s, p = self.model, self.settings, self.model.params
+        """The NLP of the module docstring and its solver."""
+        m, s = self.model, self.settings
         N, nx, d = s.horizon_steps, m.nx, s.collocation_degree
-        lengths = s.sample_time * s.stage_samples
-        self._tau, C = radau_differentiation(d)   # C[r, j]: derivative of the r-th Lagrange polynomial at point j
-        sc, off = ca.DM(self._scale), ca.DM(self._offset)
+        self._tau, _ = radau_differentiation(d)
+        lo_x, hi_x = self._state_bounds()
         # the stage-local layout of the module docstring: w = (x_0, u_0, x_1, u_1, ..., x_N) with
         # x_k = (X_k, U_{k-1}) and u_k = (collocation points, U_k, S_k)
-        Xs = [ca.SX.sym(f"X{k}", nx) for k in range(N + 1)]
-        Up = [ca.SX.sym(f"Uprev{k}") for k in range(N + 1)]
-        Xcs = [[ca.SX.sym(f"X{k}_{j}", nx) for j in range(d)] for k in range(N)]
-        X = [off + sc * v for v in Xs]
-        Xc = [[off + sc * v for v in row] for row in Xcs]
-        U = [ca.SX.sym(f"U{k}") for k in range(N)]
-        S = [ca.SX.sym(f"S{k}") for k in range(N)]
+        Xs, Up = [ca.SX.sym(f"X{k}", nx) for k in range(N + 1)], [ca.SX.sym(f"Uprev{k}") for k in range(N + 1)]
+        V = [ca.SX.sym(f"X{k}_points", nx * d) for k in range(N)]
+        U, S = [ca.SX.sym(f"U{k}") for k in range(N)], [ca.SX.sym(f"S{k}") for k in range(N)]
         wind, pref = ca.SX.sym("wind", N), ca.SX.sym("pref", N)
-        r_lim = p["pitch_rate_limit"]
-        # the input moves' scale: the voltage limit, or the pitch the rate limit covers in one sample
-        P_r, U_s = p["rated_power"], p.get("input_scale", r_lim * s.sample_time)
-        U_lo, U_hi, w_rated = p["input_min"], p["input_max"], p["rated_rotor_speed"]
-        i_vt, i_wr, i_wg = (m.index(n) for n in ("tower_top_fa_velocity", "rotor_speed", "generator_speed"))
-        # an ideal actuator has no pitch states: the pitch is the input, its rate limit bounds the moves
-        ideal = not m.has("pitch")
-        i_rate, i_pitch = (None, None) if ideal else (m.index("pitch_rate"), m.index("pitch"))
-        ratio = p["gear_ratio"]
-        gain = p.get("rate_reference_gain")
-        n_path = d if gain is not None else 0
-        n_move = 1 if ideal else 0
-        s_wr, s_vt = float(self._scale[i_wr]), float(self._scale[i_vt])
-        g, names, lbg, ubg = [], [], [], []   # x_0 = (estimate, previous voltage) by its bounds, set per solve
-        J, res = 0, []
-        for k in range(N):
-            pts = [X[k], *Xc[k]]
-            end = Xc[k][d - 1]   # Radau: the last collocation point is the end of the stage
-            g += [Xs[k + 1] - Xcs[k][d - 1], Up[k + 1] - U[k]]   # the gap first, identity in x_{k+1}
-            names += [f"continuity k={k} {n}" for n in m.states] + [f"continuity k={k} previous voltage"]
-            for j in range(1, d + 1):
-                slope = sum(C[r, j] * pts[r] for r in range(d + 1))
-                g.append((lengths[k] * m.ode(pts[j], U[k], wind[k]) - slope) / sc)
-                names += [f"collocation k={k} point {j} {n}" for n in m.states]
-            power = m.output(end, U[k], wind[k])[0]
-            g += [power / P_r - S[k], end[i_wr] - s_wr * S[k]]
-            names += [f"soft power k={k + 1}", f"soft rotor speed k={k + 1}"]
-            lbg += [0.0] * (nx + 1 + nx * d) + [-np.inf, -np.inf]
-            ubg += [0.0] * (nx + 1 + nx * d) + [1.0 + s.power_margin, float(s.rotor_speed_max)]
-            if n_path:   # a second-order actuator's rate reference within its rate limit
-                g += [gain * (U[k] - pt[i_pitch]) / r_lim for pt in Xc[k]]
-                names += [f"rate reference k={k} point {j}" for j in range(1, d + 1)]
-                lbg += [-1.0] * d
-                ubg += [1.0] * d
-            if n_move:   # one sample's travel at the rate limit (the plant applies each move at once)
-                g.append((U[k] - Up[k]) / (r_lim * s.sample_time))
-                names.append(f"pitch move k={k}")
-                lbg.append(-1.0)
-                ubg.append(1.0)
-            du = U[k] - Up[k]
-            dr = ca.SX(0.0) if ideal else end[i_rate] - X[k][i_rate]
-            beta = U[k] if ideal else end[i_pitch]
-            # the cost is a sum of squares plus the slacks' linear term (the Gauss-Newton Hessian's form)
-            # a stage of L samples stands for L samples' terms: its end state's terms weigh L, and its
-            # rate change, spread over L samples, (dr / L)^2 L; one voltage move per stage
-            L = float(s.stage_samples[k])
-            w_move = s.w_pitch_step if ideal else s.w_voltage_move
-            res.append(ca.vertcat(np.sqrt(L * s.w_power) * (power - pref[k]) / P_r, np.sqrt(w_move) * du / U_s,
-                                  np.sqrt(s.w_rate_move / L) * dr / r_lim, np.sqrt(L * s.w_tower) * end[i_vt] / s_vt,
-                                  np.sqrt(L * s.w_torsion) * (end[i_wr] - end[i_wg] / ratio) / s_wr,
-                                  np.sqrt(L * s.w_fine) * (beta - p["pitch_min"]), np.sqrt(s.w_slack) * S[k]))
-            if s.w_speed:
-                res.append(np.sqrt(L * s.w_speed) * (end[i_wr] - w_rated) / s_wr)
-            J += s.w_slack * S[k]
-        w = ca.vertcat(*[v for k in range(N) for v in (Xs[k], Up[k], *Xcs[k], U[k], S[k])], Xs[N], Up[N])
-        P = ca.vertcat(wind, pref)
+        lengths = [int(L) for L in s.stage_samples]
+        stage = {L: (self._collocation_function(L), self._stage_function(L)) for L in set(lengths)}
+        g, res = [], []
+        for k, L in enumerate(lengths):
+            collocation, rest = stage[L]
+            rows, r = rest(Xs[k], Up[k], V[k], U[k], S[k], wind[k], pref[k])
+            g += [Xs[k + 1] - V[k][(d - 1) * nx:], Up[k + 1] - U[k],   # the gap first, identity in x_{k+1}
+                  collocation(Xs[k], V[k], U[k], wind[k]), rows]
+            res.append(r)
+        w = ca.vertcat(*[v for k in range(N) for v in (Xs[k], Up[k], V[k], U[k], S[k])], Xs[N], Up[N])
         r = ca.vertcat(*res)
-        J += ca.sumsqr(r)
-        gauss_newton = s.solver == "rti" and s.hessian == "gauss-newton"
-        self._gauss_newton = _gauss_newton_hessian(w, P, r, len(g)) if gauss_newton else None
-        lo_x, hi_x = -np.inf * np.ones(nx), np.inf * np.ones(nx)
+        J = ca.sumsqr(r) + s.w_slack * ca.sum1(ca.vertcat(*S))   # a sum of squares plus the slacks' linear term
+        nlp = {"x": w, "p": ca.vertcat(wind, pref), "f": J, "g": ca.vertcat(*g)}
+        self._layout_bounds(lo_x, hi_x)
+        if s.solver == "rti":
+            self._solver, self._make_cold = self._real_time_iteration(nlp, r), None
+        else:
+            layout = {"N": N, "nx": [nx + 1] * (N + 1), "nu": [nx * d + 2] * N + [0],
+                      "ng": [self._gstage - (nx + 1)] * N + [0]}
+            self._solver, self._make_cold = self._make_solvers(nlp, layout)
+        self._cold: ca.Function | None = None
+        X = [ca.DM(self._offset) + ca.DM(self._scale) * v for v in Xs]
+        self._w_fn = ca.Function("unpack", [w], [ca.horzcat(*X), ca.vertcat(*U)])
+
+    def _state_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """The scaled limits of X_1..X_N and of every collocation point: the servo's current, the
+        pitch rate and the pitch range (infinite for the other states)."""
+        m, p = self.model, self.model.params
+        lo_x, hi_x = -np.inf * np.ones(m.nx), np.inf * np.ones(m.nx)
         if m.has("pitch_current"):
             lo_x[m.index("pitch_current")], hi_x[m.index("pitch_current")] = -p["current_limit"], p["current_limit"]
-        if not ideal:
-            lo_x[i_rate], hi_x[i_rate] = -r_lim, r_lim
+        if m.has("pitch"):
+            i_rate, i_pitch = m.index("pitch_rate"), m.index("pitch")
+            lo_x[i_rate], hi_x[i_rate] = -p["pitch_rate_limit"], p["pitch_rate_limit"]
             lo_x[i_pitch], hi_x[i_pitch] = p["pitch_min"], p["pitch_max"]
-        lo_x, hi_x = (lo_x - self._offset) / self._scale, (hi_x - self._offset) / self._scale
+        return (lo_x - self._offset) / self._scale, (hi_x - self._offset) / self._scale
+
+    def _layout_bounds(self, lo_x: np.ndarray, hi_x: np.ndarray) -> None:
+        """Bounds and names of w and g, in the order :meth:`_build` stacks them, and where each
+        stage's pieces sit (its input, its size in w and in g)."""
+        m, s = self.model, self.settings
+        N, nx, d, p = s.horizon_steps, m.nx, s.collocation_degree, m.params
+        n_path = d if p.get("rate_reference_gain") is not None else 0
+        n_move = 0 if m.has("pitch") else 1
+        U_lo, U_hi = p["input_min"], p["input_max"]
         free = -np.inf * np.ones(nx), np.inf * np.ones(nx)
-        lbx, ubx, wnames = [], [], []
+        lbx, ubx, wnames, lbg, ubg, gnames = [], [], [], [], [], []
         for k in range(N + 1):
             lo, hi = free if k == 0 else (lo_x, hi_x)
             lbx += [*lo, U_lo]
             ubx += [*hi, U_hi]
             wnames += [f"{n} k={k}" for n in m.states] + [f"previous voltage k={k}"]
-            if k < N:
-                lbx += list(lo_x) * d + [U_lo, 0.0]
-                ubx += list(hi_x) * d + [U_hi, np.inf]
-                wnames += [f"{n} k={k} point {j}" for j in range(1, d + 1) for n in m.states]
-                wnames += [f"voltage k={k}", f"slack k={k}"]
+            if k == N:
+                break
+            lbx += [*np.tile(lo_x, d), U_lo, 0.0]
+            ubx += [*np.tile(hi_x, d), U_hi, np.inf]
+            wnames += [f"{n} k={k} point {j}" for j in range(1, d + 1) for n in m.states]
+            wnames += [f"voltage k={k}", f"slack k={k}"]
+            gnames += [f"continuity k={k} {n}" for n in m.states] + [f"continuity k={k} previous voltage"]
+            gnames += [f"collocation k={k} point {j} {n}" for j in range(1, d + 1) for n in m.states]
+            gnames += [f"soft power k={k + 1}", f"soft rotor speed k={k + 1}"]
+            gnames += [f"rate reference k={k} point {j}" for j in range(1, n_path + 1)] + [f"pitch move k={k}"] * n_move
+            lbg += [0.0] * (nx + 1 + nx * d) + [-np.inf, -np.inf] + [-1.0] * (n_path + n_move)
+            ubg += [0.0] * (nx + 1 + nx * d) + [1.0 + s.power_margin, float(s.rotor_speed_max)] + [1.0] * (n_path + n_move)
         self._lbx, self._ubx = np.array(lbx), np.array(ubx)
         self._lbg, self._ubg = np.array(lbg), np.array(ubg)
-        self._gnames, self._wnames = names, wnames
+        self._gnames, self._wnames = gnames, wnames
         # for each stage, the node at or before the time one sample after its start (in whole
         # samples, so exact): where the plan stands one sample on
         nodes = np.concatenate([[0], np.cumsum(s.stage_samples)])
         self._next_node = np.searchsorted(nodes, nodes[:-1] + 1, side="right") - 1
-        self._nxs = nx + 1                      # the stage state
-        # where each stage's input U_k sits in w (the layout above: X_k, U_{k-1}, points, U_k, S_k)
-        self._input_at = np.arange(N) * (nx * (d + 1) + 3) + nx * (d + 1) + 1
-        self._stage = nx + 1 + 2 + nx * d       # variables per stage
-        self._gstage = nx + 1 + nx * d + 2 + n_path + n_move     # constraints per stage
-        layout = {"N": N, "nx": [nx + 1] * (N + 1), "nu": [nx * d + 2] * N + [0],
-                  "ng": [nx * d + 2 + n_path + n_move] * N + [0]}
-        self._solver, self._make_cold = self._make_solvers({"x": w, "p": P, "f": J, "g": ca.vertcat(*g)}, layout)
-        self._cold: ca.Function | None = None
-        self._w_fn = ca.Function("unpack", [w], [ca.horzcat(*X), ca.vertcat(*U)])
+        self._nxs = nx + 1                                   # the stage state
+        self._stage_size = nx + 1 + nx * d + 2               # variables per stage
+        self._input_at = np.arange(N) * self._stage_size + nx + 1 + nx * d   # U_k in w
+        self._gstage = len(lbg) // N                         # constraints per stage
 
-    def _make_solvers(self, nlp: dict, layout: dict) -> tuple[ca.Function, Callable[[], ca.Function] | None]:
-        """The solver of the settings and the maker of its cold retry (None for the RTI), which
-        :meth:`step` calls on the first failure only: building an NLP solver costs seconds (the
-        exact Hessian), a retry is rare. ``layout`` is the stage structure (N, nx,
-        nu, ng) that fatrop and HPIPM exploit."""
+    def _collocation_function(self, L: int) -> ca.Function:
+        """The Radau IIA collocation equations of a stage of L samples, scaled:
+        (X_k, points, U_k, V_k) -> h f(point_j) - sum_r C[r, j] point_r, j = 1..d."""
+        m, s, nx, d = self.model, self.settings, self.model.nx, self.settings.collocation_degree
+        sc, off = ca.DM(self._scale), ca.DM(self._offset)
+        _, C = radau_differentiation(d)   # C[r, j]: derivative of the r-th Lagrange polynomial at point j
+        xs, v, u, wind = ca.SX.sym("X", nx), ca.SX.sym("points", nx * d), ca.SX.sym("U"), ca.SX.sym("V")
+        pts = [off + sc * xs] + [off + sc * v[j * nx:(j + 1) * nx] for j in range(d)]
+        h = s.sample_time * L
+        eqs = [(h * m.ode(pts[j], u, wind) - sum(C[r, j] * pts[r] for r in range(d + 1))) / sc for j in range(1, d + 1)]
+        return ca.Function(f"collocation{L}", [xs, v, u, wind], [ca.vertcat(*eqs)])
+
+    def _stage_function(self, L: int) -> ca.Function:
+        """A stage of L samples in the scaled variables: (X_k, U_{k-1}, points, U_k, S_k, V_k,
+        P_ref,k) -> (its constraint rows after the gap and the collocation equations, its cost
+        residuals). The rows: the soft power and rotor-speed limits, a second-order actuator's
+        rate reference at each point, an ideal actuator's move within one sample at the rate limit."""
+        m, s, p = self.model, self.settings, self.model.params
+        nx, d = m.nx, s.collocation_degree
+        sc, off = ca.DM(self._scale), ca.DM(self._offset)
+        xs, up, v = ca.SX.sym("X", nx), ca.SX.sym("Uprev"), ca.SX.sym("points", nx * d)
+        u, sl, wind, pref = ca.SX.sym("U"), ca.SX.sym("S"), ca.SX.sym("V"), ca.SX.sym("Pref")
+        X, Xc = off + sc * xs, [off + sc * v[j * nx:(j + 1) * nx] for j in range(d)]
+        end = Xc[d - 1]   # Radau: the last collocation point is the end of the stage
+        r_lim = p["pitch_rate_limit"]
+        # the input moves' scale: the voltage limit, or the pitch the rate limit covers in one sample
+        P_r, U_s = p["rated_power"], p.get("input_scale", r_lim * s.sample_time)
+        i_vt, i_wr, i_wg = (m.index(n) for n in ("tower_top_fa_velocity", "rotor_speed", "generator_speed"))
+        ideal = not m.has("pitch")   # an ideal actuator has no pitch states: the pitch is the input
+        s_wr, s_vt = float(self._scale[i_wr]), float(self._scale[i_vt])
+        power = m.output(end, u, wind)[0]
+        rows = [power / P_r - sl, end[i_wr] - s_wr * sl]
+        gain = p.get("rate_reference_gain")
+        if gain is not None:   # a second-order actuator's rate reference within its rate limit
+            rows += [gain * (u - pt[m.index("pitch")]) / r_lim for pt in Xc]
+        if ideal:   # one sample's travel at the rate limit (the plant applies each move at once)
+            rows.append((u - up) / (r_lim * s.sample_time))
+        du = u - up
+        dr = ca.SX(0.0) if ideal else end[m.index("pitch_rate")] - X[m.index("pitch_rate")]
+        beta = u if ideal else end[m.index("pitch")]
+        # a stage of L samples stands for L samples' terms: its end state's terms weigh L, and its
+        # rate change, spread over L samples, (dr / L)^2 L; one voltage move per stage
+        w_move = s.w_pitch_step if ideal else s.w_voltage_move
+        r = [np.sqrt(L * s.w_power) * (power - pref) / P_r, np.sqrt(w_move) * du / U_s,
+             np.sqrt(s.w_rate_move / L) * dr / r_lim, np.sqrt(L * s.w_tower) * end[i_vt] / s_vt,
+             np.sqrt(L * s.w_torsion) * (end[i_wr] - end[i_wg] / p["gear_ratio"]) / s_wr,
+             np.sqrt(L * s.w_fine) * (beta - p["pitch_min"]), np.sqrt(s.w_slack) * sl]
+        if s.w_speed:
+            r.append(np.sqrt(L * s.w_speed) * (end[i_wr] - p["rated_rotor_speed"]) / s_wr)
+        return ca.Function(f"stage{L}", [xs, up, v, u, sl, wind, pref], [ca.vertcat(*rows), ca.vertcat(*r)])
+
+    def _make_solvers(self, nlp: dict, layout: dict) -> tuple[ca.Function, Callable[[], ca.Function]]:
+        """The converged solver of the settings (IPOPT or fatrop) and the maker of its cold retry,
+        which :meth:`step` calls on the first failure only: building an NLP solver costs seconds (the
+        exact Hessian), a retry is rare. ``layout`` is the stage structure (N, nx, nu, ng) that
+        fatrop exploits."""
         s = self.settings
         # the common subexpressions of f and g eliminated once, before the derivatives are built: the
         # IPOPT solver builds in about 1 s (idle) where CasADi's elimination in every generated
@@ -541,22 +569,37 @@ class NmpcController:
                     "error_on_fail": False}
             cold = {k: v for k, v in opts.items() if not k.startswith("ipopt.warm_start") and k != "ipopt.mu_init"}
             return ca.nlpsol("nmpc", "ipopt", nlp, opts), lambda: ca.nlpsol("nmpc_cold", "ipopt", nlp, cold)
-        if s.solver == "fatrop":
-            # fatrop (in the CasADi wheel) takes the primal guess but no multipliers and no acceptable level
-            base = {"structure_detection": "manual", **layout, "equality": list(self._lbg == self._ubg),
-                    "print_time": False, "error_on_fail": False}
-            fo = {"print_level": 0, "max_iter": s.max_iter, "tol": s.tol}
-            return (ca.nlpsol("nmpc", "fatrop", nlp, {**base, "fatrop": {**fo, "mu_init": 1e-3, "bound_push": 1e-8}}),
-                    lambda: ca.nlpsol("nmpc_cold", "fatrop", nlp, {**base, "fatrop": fo}))
-        qp_opts = {"hpipm": {**layout, "error_on_fail": False, "hpipm": self._hpipm_options()},
+        # fatrop (in the CasADi wheel) takes the primal guess but no multipliers and no acceptable level
+        base = {"structure_detection": "manual", **layout, "equality": list(self._lbg == self._ubg),
+                "print_time": False, "error_on_fail": False}
+        fo = {"print_level": 0, "max_iter": s.max_iter, "tol": s.tol}
+        return (ca.nlpsol("nmpc", "fatrop", nlp, {**base, "fatrop": {**fo, "mu_init": 1e-3, "bound_push": 1e-8}}),
+                lambda: ca.nlpsol("nmpc_cold", "fatrop", nlp, {**base, "fatrop": fo}))
+
+    def _real_time_iteration(self, nlp: dict, r: ca.SX) -> RealTimeIteration:
+        """The RTI (:class:`~.rti.RealTimeIteration`) on this NLP: its QP data in one function (the
+        Hessian the Gauss-Newton one of the cost's residuals r, or the exact one;
+        :attr:`NmpcSettings.hessian`), the stage structure its QPs are condensed on, and the QP solver."""
+        s, nx, d = self.settings, self.model.nx, self.settings.collocation_degree
+        w, P, f, g = nlp["x"], nlp["p"], nlp["f"], nlp["g"]
+        lam_g = ca.SX.sym("lam_g", g.numel())
+        if s.hessian == "gauss-newton":   # 2 J_r^T J_r: no constraint curvature
+            Jr = ca.jacobian(r, w)
+            H = 2 * ca.mtimes(Jr.T, Jr)
+        else:
+            H = ca.hessian(f + ca.dot(lam_g, g), w)[0]
+        qp_data = ca.Function("nlp_qp_data", [w, P, lam_g], [f, ca.gradient(f, w), g, ca.jacobian(g, w), H],
+                              ["x", "p", "lam_g"], ["f", "grad_f_x", "g", "jac_g_x", "hess_l_x_x"])
+        # the interior collocation points' limited states stay as rows (the last point is x_{k+1})
+        first = slice(self._nxs, self._nxs + nx)   # stage 0's first point
+        limited = np.flatnonzero(np.isfinite(self._lbx[first]) | np.isfinite(self._ubx[first]))
+        layout = StageLayout(N=s.horizon_steps, nx=nx + 1, nv=nx * d, nu=2, n_other=self._gstage - (nx + 1) - nx * d,
+                             bounded=tuple(int(j * nx + i) for j in range(d - 1) for i in limited))
+        qp_opts = {"hpipm": {"error_on_fail": False, "hpipm": self._hpipm_options()},
                    "qrqp": {"print_iter": False, "print_header": False, "error_on_fail": False},
                    "osqp": {"error_on_fail": False,
                             "osqp": {"verbose": False, "eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 4000}}}[s.qp_solver]
-        opts = {"max_iter": s.sqp_iterations, "qpsol": s.qp_solver, "qpsol_options": qp_opts, "print_header": False,
-                "print_iteration": False, "print_status": False, "print_time": False, "error_on_fail": False}
-        if self._gauss_newton is not None:
-            opts["hess_lag"] = self._gauss_newton
-        return ca.nlpsol("nmpc_rti", "sqpmethod", nlp, opts), None
+        return RealTimeIteration(qp_data, layout, s.qp_solver, qp_opts, s.sqp_iterations)
 
     def _hpipm_options(self) -> dict:
         """HPIPM's own options: the preset, and with ``speed`` the LQ factors and 12 iterations
@@ -599,7 +642,7 @@ class NmpcController:
         self._prev, self._last, self._u_prev = None, None, 0.0
 
     def _initial_guess(self, x_est: np.ndarray, u_hold: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        N, nxs, st = self.settings.horizon_steps, self._nxs, self._stage
+        N, nxs, st = self.settings.horizon_steps, self._nxs, self._stage_size
         xs = (x_est - self._offset) / self._scale
         if self._prev is None:
             stage = np.concatenate([xs, [u_hold], np.tile(xs, self.settings.collocation_degree), [u_hold, 0.0]])
@@ -728,12 +771,3 @@ class NmpcController:
             for i in np.flatnonzero(over > tol):
                 out.append((float(over[i]), f"{names[i]} by {over[i]:.3g}"))
         return [t for _, t in sorted(out, reverse=True)]
-
-
-def _gauss_newton_hessian(w: ca.SX, p: ca.SX, r: ca.SX, n_g: int) -> ca.Function:
-    """The Gauss-Newton Hessian of the Lagrangian of f = |r|^2 + linear terms: lam_f 2 J^T J (no
-    constraint curvature), as nlpsol's ``hess_lag`` (x, p, lam_f, lam_g) -> hess_gamma_x_x."""
-    lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", n_g)
-    Jr = ca.jacobian(r, w)
-    return ca.Function("nlp_hess_l", [w, p, lam_f, lam_g], [2 * lam_f * ca.mtimes(Jr.T, Jr)],
-                       ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"])
