@@ -28,11 +28,12 @@ degree 2, starting at the rated-power equilibrium. Seven controllers in the same
 - ``wecs-ocp fatrop``: the same NLP solved to convergence by fatrop on its stage structure;
 - ``IPOPT graded``: our IPOPT solve on the graded grid (:func:`~wecs_ocp.mpc.nmpc.graded_stages`:
   the same 2 s in 4 one-sample and 9 four-sample stages);
-- ``wecs-ocp RTI``: the real-time iteration, one SQP iteration per sample (``sqpmethod``,
-  Gauss-Newton Hessian, HPIPM on the stage structure with ``NmpcSettings``' QP defaults) on the
-  graded grid; the real-time controller;
+- ``wecs-ocp RTI``: the real-time iteration, one full SQP step per sample (``mpc/rti.py``,
+  Gauss-Newton Hessian, the QP condensed per stage and solved by HPIPM on the stage structure with
+  ``NmpcSettings``' QP defaults) on the graded grid; the real-time controller;
 - ``RTI 40 stages``: the same on the uniform grid of the IPOPT solve;
-- ``RTI qrqp``: the graded RTI with CasADi's ``qrqp`` (no structure) as the QP solver, for comparison.
+- ``RTI qrqp``: the graded RTI with CasADi's ``qrqp`` (no structure) as the condensed QP's solver,
+  for comparison.
 
 Printed: median and maximum solve time per sample (wall clock of the solver calls: ours as the
 controller reports it, without the one-off build of the cold-retry solver; do-mpc's ``make_step``), their ratio to

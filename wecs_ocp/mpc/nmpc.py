@@ -183,10 +183,10 @@ class NmpcSettings:
         IPOPT to convergence; fatrop (the structure-exploiting interior point in the CasADi wheel)
         to convergence; or the real-time iteration, one SQP step per sample.
     qp_solver : {"hpipm", "qrqp", "osqp"}
-        The QP solver of the real-time iteration (all three ship with the CasADi wheel). HPIPM
-        exploits the stage structure (Riccati); qrqp is CasADi's sparse active-set solver, about
-        twice as slow here and with rare long solves; OSQP needs a convex QP and the exact Hessian
-        of this NLP is not always one.
+        The solver of the real-time iteration's condensed QP (all three ship with the CasADi
+        wheel). HPIPM exploits the stage structure (Riccati); qrqp is CasADi's sparse active-set
+        solver, without the structure; OSQP needs a convex QP and the exact Hessian of this NLP
+        is not always one.
     sqp_iterations : int
         SQP iterations per sample of ``solver="rti"``: 1 is the real-time iteration; more make
         it a (truncated) SQP solve.
@@ -195,53 +195,40 @@ class NmpcSettings:
         iterations: :attr:`hpipm_lq`, :attr:`hpipm_iterations`). The closed loop amplifies any
         error of a QP's solution: at the samples where the pitch rate enters or leaves its limit
         (at it in 40-50 % of the benchmark's samples) the difference between two runs' inputs
-        jumps by orders of magnitude in one sample, and between those samples it does not grow. So
-        the closed-loop cost is the controller's, not the run's, only where every QP is solved
-        accurately and the same way. On these QPs (the collocation equations among the stage
-        constraints, the Gauss-Newton Hessian singular in the collocation points) HPIPM never
-        meets its exit tolerances: ``speed`` and ``balance`` run all their 15 and 30 iterations,
-        a fixed amount of work, which makes the step a smooth function of the QP's data;
-        ``robust`` stops at a varying count. Against IPOPT on QPs captured along the benchmark
-        (a one-off diagnostic, not in the repository) ``speed_abs``'s first input was off by tens
-        of volts at the worst, ``speed`` on LQ factors' by a tenth of a volt. The benchmark (``OPENBLAS_NUM_THREADS=1
-        python benchmarks/bench_mpc.py --t-end 6 --plant-tolerances``: 120 samples, the graded
-        grid, the plant integrated to 1e-8, 1e-9 and 1e-10; median solve time on the 2-core
-        machine at a load of 1, closed-loop cost at the three tolerances):
+        can jump by orders of magnitude in one sample. So the closed-loop cost is the
+        controller's, not the run's, only where every QP is solved the same way. On the
+        condensed QP every preset does, to 0.01 % at three plant tolerances. The benchmark
+        (``OPENBLAS_NUM_THREADS=1 python benchmarks/bench_mpc.py --t-end 6 --plant-tolerances``:
+        120 samples, the graded grid, the plant integrated to 1e-8, 1e-9 and 1e-10; median solve
+        time on the 2-core machine with nothing else running, closed-loop cost at the three
+        tolerances):
 
         ==================================  =========  =========================
         QP settings                         median ms  cost
         ==================================  =========  =========================
-        ``speed_abs``                       9.5-9.7    160.2, 187.1, 144.7
-        ``speed``, Cholesky, 15 iterations  10.4-10.7  144.4, 145.0, 157.2
-        ``speed``, LQ, 15 iterations        11.9-12.2  151.1, 151.2, 151.2
-        ``speed``, LQ, 12 (the default)     10.4-10.7  146.9, 146.9, 146.9
-        ``balance``                         39-41      151.2, 151.1, 151.2
-        ``robust``                          61-72      154.0, 151.5, 152.8
-        IPOPT, :attr:`tol` 1e-5             198-237    146.1, 150.8, 155.0
-        IPOPT, tol 1e-8                     366-459    150.3, 150.3, 150.3
+        ``speed_abs``                       2.8-4.3    151.14 at all three
+        ``speed``, Cholesky, 15 iterations  3.3-3.5    151.15 at all three
+        ``speed``, LQ, 15 iterations        3.5-3.9    151.15 at all three
+        ``speed``, LQ, 12 (the default)     3.5-3.7    149.61 at all three
+        ``balance``                         5.5-5.6    151.14 at all three
+        ``robust``                          14-22      151.14 at all three
+        IPOPT, :attr:`tol` 1e-5             214-241    145.6, 145.4, 149.2
+        IPOPT, tol 1e-8                     526-537    150.3, 150.3, 150.3
         ==================================  =========  =========================
 
-        Over 30 s (600 samples): ``speed_abs`` 400.3, 430.1, 443.1; ``speed`` on LQ factors with
-        15 iterations 391.7, 391.8, 391.9; IPOPT to 1e-8 534.5 (plant 1e-8), 534.8 (1e-10).
-        ``speed_abs`` is not enough for an SQP to converge on either (20 iterations stopped 0.5 %
-        above IPOPT's cost); ``robust`` converges to IPOPT's optimum (test
-        ``tests/mpc/test_nmpc.py``).
+        ``robust`` converges an SQP to IPOPT's optimum (test ``tests/mpc/test_nmpc.py``).
     hpipm_lq : bool, optional
         True: HPIPM's Riccati recursion on LQ factors (its ``lq_fact`` 2); False: on the preset's
-        (Cholesky ones for ``speed`` and ``speed_abs``, which with the barrier terms of the
-        collocation equations lose the accuracy above; ``speed_abs`` ignores the option); None:
-        True with ``speed``, the preset's otherwise. The LQ factors take about 1.2 times the
-        time per QP.
+        (Cholesky ones for ``speed`` and ``speed_abs``; ``speed_abs`` ignores the option); None:
+        True with ``speed``, the preset's otherwise.
     hpipm_iterations : int, optional
-        HPIPM's iteration limit. HPIPM runs all of them on these QPs, so this sets the work per
-        QP and how far each one is solved. None: :data:`REAL_TIME_QP_ITERATIONS` (12) with
-        ``speed``, the preset's otherwise (15 for ``speed``). Over 30 s of the benchmark (plant
-        1e-8; ``python benchmarks/bench_mpc.py --t-end 30 --plant-tolerances --qp-iterations 10
-        11 12 13 15``) 10 iterations cost 395.7, 11 393.0, 12 391.9, 13 391.8, 15 391.7: 12 is the fewest
-        on that plateau, 1.5 ms a solve less than 15. On the 6 s benchmark the costs still
-        differ (``--t-end 6``; 10: 131.7, 11: 144.4, 12: 146.9, 13: 150.5, 15: 151.1; each the same to 0.1 % at
-        the three plant tolerances): 85 % of its cost is in its last 2 s, a gust that takes the
-        power over the soft limit.
+        HPIPM's iteration limit. None: :data:`REAL_TIME_QP_ITERATIONS` (12) with ``speed``, the
+        preset's otherwise (15 for ``speed``). Over 30 s of the benchmark (plant 1e-8, 1e-9 and
+        1e-10; ``python benchmarks/bench_mpc.py --t-end 30 --plant-tolerances --qp-iterations 10
+        11 12 13 15``) 10 iterations cost 391.8, 11 392.9, 12 391.8, 13 391.8, 15 391.8 (each the
+        same at the three tolerances), at 3.0-3.5 ms in median up to 13 and 4.2-4.6 ms at 15;
+        IPOPT to 1e-8 534.5. On the 6 s benchmark 12 iterations leave some QPs short of HPIPM's
+        tolerance, which happens to lower that case's cost (149.6 against 151.1).
     hessian : {"gauss-newton", "exact"}
         The QP Hessian of ``solver="rti"``: Gauss-Newton (2 J_r^T J_r of the cost's residuals r,
         positive semidefinite, the classical RTI's) or the exact Hessian of the Lagrangian, which
@@ -333,12 +320,13 @@ def graded_stages(horizon_samples: int, fine: int = 4, factor: int = 4) -> tuple
 
     ``fine`` one-sample stages, then stages of ``factor`` samples up to ``horizon_samples`` (the
     last one shorter if it does not divide). The default, for the 40-sample (2 s) horizon:
-    4 x 1 + 9 x 4, 13 stages instead of 40; the real-time iteration's grid (its QP, most of its
-    time, grows with the number of stages). In the benchmark (16 m/s, control-model plant, the
-    QP defaults of :attr:`NmpcSettings.hpipm_mode`; ``benchmarks/bench_mpc.py --t-end 6
-    --rti-grids``) the 6 s closed-loop costs of this grid, 8 x 1 + 8 x 4, 6 x 1 + 8 x 4 + 2 and
-    8 x 1 + 4 x 8 were 146.9, 141.9, 141.7 and 122.9, but over 30 s (plant 1e-8, ``--rti-grids --t-end 30``) this grid's was
-    the lowest: 391.9 against 442.5 (8 x 1 + 8 x 4) and 464.3 (8 x 1 + 4 x 8).
+    4 x 1 + 9 x 4, 13 stages instead of 40; the real-time iteration's grid (its work grows with
+    the number of stages). In the benchmark (16 m/s, control-model plant, the QP defaults of
+    :attr:`NmpcSettings.hpipm_mode`; ``benchmarks/bench_mpc.py --t-end 6 --rti-grids``) the 6 s
+    closed-loop costs of this grid, 8 x 1 + 8 x 4, 6 x 1 + 8 x 4 + 2 and 8 x 1 + 4 x 8 were
+    149.6, 142.2, 141.3 and 122.9 (median solves 3.1, 3.9, 3.3 and 2.8 ms), but over 30 s
+    (``--rti-grids --t-end 30``) this grid's was the lowest: 391.8 against 442.7 (8 x 1 + 8 x 4),
+    403.4 (6 x 1 + 8 x 4 + 2) and 467.8 (8 x 1 + 4 x 8).
     """
     if horizon_samples < 1 or fine < 0 or factor < 1:
         raise ParameterError(f"graded_stages: need horizon_samples >= 1, fine >= 0, factor >= 1; "
@@ -355,7 +343,7 @@ class MpcStep:
     solver status, success, iteration count, solve time (s, wall clock of the solver call),
     cost, and whether it is a fallback (the shifted previous plan). ``solver_times``: the solver's
     own breakdown of its last call (s) by part, CasADi's ``t_wall_*`` statistics without the
-    prefix (IPOPT: ``nlp_hess_l``, ``nlp_jac_g``, ...; the RTI: ``QP``, ``nlp_jac_fg``, ...)."""
+    prefix (IPOPT: ``nlp_hess_l``, ``nlp_jac_g``, ...; the RTI: ``nlp_qp_data``, ``condensing``, ``QP``)."""
 
     u: float
     plan_x: np.ndarray

@@ -22,6 +22,7 @@ equations' multipliers from the stationarity of the Lagrangian in v_k.
 The solver is called like a CasADi NLP solver (``x0, p, lbx, ubx, lbg, ubg, lam_x0, lam_g0`` ->
 ``x, f, g, lam_x, lam_g``; ``stats()``), where ``f`` and ``g`` are the QP model's values at the
 new point (f + grad f' dw + dw' H dw / 2 and g + J dw): the RTI evaluates nothing after its step.
+Each QP starts afresh (``lam_x0`` is not used); ``lam_g0`` enters the exact Hessian only.
 """
 from __future__ import annotations
 
@@ -122,24 +123,24 @@ class RealTimeIteration:
         w = np.asarray(x0, dtype=float).ravel().copy()
         lam_g = np.zeros(len(np.ravel(lbg))) if lam_g0 is None else np.asarray(lam_g0, dtype=float).ravel()
         times = dict.fromkeys(("nlp_qp_data", "condensing", "QP"), 0.0)
-        for _ in range(self._iterations):
+        done = 0
+        while done < self._iterations and np.all(np.isfinite(w)):
             t0 = time.perf_counter()
             f, grad, g, J, H = (a.copy() for a in self._data(w, np.ravel(p), lam_g))
             t1 = time.perf_counter()
             step = self._condense(w, grad, g, J, H, np.ravel(lbx), np.ravel(ubx), np.ravel(lbg), np.ravel(ubg))
             t2 = time.perf_counter()
-            x, cost, lam_a, lam_xr = self._solve(*step["qp"])
+            y, lam_a, lam_y = self._solve(*step["qp"])
             t3 = time.perf_counter()
-            dw, lam_x, lam_g = self._expand(step, x, lam_a, lam_xr)
+            dw, lam_x, lam_g = self._expand(step, y, lam_a, lam_y)
+            model = self._model(step, dw)
             times["nlp_qp_data"] += t1 - t0
             times["condensing"] += t2 - t1 + time.perf_counter() - t3
             times["QP"] += t3 - t2
-            model = self._model(step, dw)
             w = w + dw
-            if not np.all(np.isfinite(dw)):
-                break
+            done += 1
         self._stats = {"return_status": "Solve_Succeeded" if np.all(np.isfinite(w)) else "Non_Finite_Step",
-                       "iter_count": self._iterations, **{f"t_wall_{k}": v for k, v in times.items()}}
+                       "iter_count": done, **{f"t_wall_{k}": v for k, v in times.items()}}
         return {"x": w, "f": float(f[0]) + model["f"], "g": g + model["g"], "lam_x": lam_x, "lam_g": lam_g}
 
     def stats(self) -> dict:
@@ -195,7 +196,7 @@ class RealTimeIteration:
         return np.concatenate([np.hstack([body[:, :L.nx], body[:, L.nx + L.nv:]]).ravel(), a[L.N * L.stage:]])
 
     def _solve(self, rows, next_x, Hr, gr, lba, uba, lbx, ubx, grad_end) -> tuple:  # noqa: ANN001
-        """The condensed QP by the conic solver: (dy, cost, lam_a, lam_x)."""
+        """The condensed QP by the conic solver: (dy, lam_a, lam_x)."""
         L, nr, ng = self._lay, self._nr, self._ng
         n_y = L.N * nr + L.nx
         A = np.zeros((L.N * ng, n_y))
@@ -209,8 +210,8 @@ class RealTimeIteration:
         # interface returns its first QP's solution for new data; the buffer saves the DM
         # conversions of a plain call (about 1 ms here)
         qp = _Buffered(self._qp)
-        x, cost, lam_a, lam_x = qp(Hd[self._H_rc], q, A[self._A_rc], lba.ravel(), uba.ravel(), lbx, ubx, 0.0, 0.0, 0.0)
-        return x, float(cost[0]), lam_a, lam_x
+        x, _, lam_a, lam_x = qp(Hd[self._H_rc], q, A[self._A_rc], lba.ravel(), uba.ravel(), lbx, ubx, 0.0, 0.0, 0.0)
+        return x, lam_a, lam_x
 
     def _expand(self, step: dict, y: np.ndarray, lam_a: np.ndarray, lam_y: np.ndarray) -> tuple:
         """(dw, lam_x, lam_g) of the full QP from the condensed one's solution."""
