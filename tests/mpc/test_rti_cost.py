@@ -3,19 +3,18 @@
 The case of ``benchmarks/bench_mpc.py``, its first 60 samples: the control model as its own plant
 (no mismatch), full state, persistence of the true hub wind, IEC normal turbulence at the
 reference wind, TI 0.14, seed 1, T_s = 50 ms, horizon 40 samples, Radau collocation of degree 2.
-On it the real-time controller (one Gauss-Newton SQP step per sample, HPIPM on the graded grid,
-the settings' QP defaults) must realise a closed-loop cost that is
+On it the real-time controller (one Gauss-Newton SQP step per sample on the condensed QP, HPIPM
+on the graded grid, the settings' QP defaults) must realise a closed-loop cost that is
 
 - the controller's, not the run's: the same to 0.5 % with the plant integrated to 1e-8 and to
   1e-10. The closed loop amplifies any error of a QP's solution where the pitch rate enters or
-  leaves its limit; with HPIPM's fastest preset, ``speed_abs``, the costs were 11.93 and 11.74
-  (1.6 %), with the default (``speed`` on LQ factors, 12 iterations) 12.468 at both;
-- at or below the converged IPOPT solve's on the uniform grid, IPOPT run to 1e-8: 12.468
-  against 12.661 (the same at plant tolerances 1e-8, 1e-9 and 1e-10 to 0.003 %), with no
-  allowance; over the benchmark's 120 samples 146.9 against 150.3, over 600 391.9 against
-  534.5. At its default tolerance (1e-5, and 1e-2 accepted after 2 iterations) IPOPT is no
-  reference: its cost scattered over the three plant tolerances by 3.5 % (11.62, 11.50, 11.23),
-  all below its converged solve's.
+  leaves its limit; measured: 12.4689 at both (HPIPM's fastest preset, ``speed_abs``: 12.4464 at
+  both; on the uncondensed QP, where HPIPM never met its tolerances, ``speed_abs`` gave 11.93 and
+  11.74);
+- at or below the converged IPOPT solve's on the uniform grid, IPOPT run to 1e-8: 12.469 against
+  12.661, with no allowance; over the benchmark's 120 samples 149.6 against 150.3, over 600
+  391.8 against 534.5. At its default tolerance (1e-5, and 1e-2 accepted after 2 iterations)
+  IPOPT is no reference: its cost scatters with the plant's tolerance.
 
 The real-time controller's claim to stand in for the converged one rests on this.
 """
@@ -31,7 +30,8 @@ from wecs_ocp.wind import turbulence
 
 TS, N, SAMPLES = 0.05, 40, 60
 #: the largest relative change of the RTI's cost between the plant at 1e-8 and at 1e-10: measured
-#: below 1e-4 on 60 samples (4e-5 on 120, 3e-4 on 600); ``speed_abs`` 1.6 % on 60
+#: below 1e-6 on 60 samples, below 1e-5 on 120 and on 600 (``bench_mpc.py --plant-tolerances``); on
+#: the uncondensed QP ``speed_abs`` 1.6 % on 60
 REPRODUCIBLE = 5e-3
 
 
