@@ -47,9 +47,11 @@ def test_result_file_round_trip(rotor, tmp_path):
 
 def test_failure_keeps_partial_results(rotor):
     t = ca.MX.sym("t")
-    blow_up = ca.Function("T", [t], [1e9 / (1.0005 - t)])   # finite on the output grid, singular just after 1 s
+    # the rotor's torque, not a number between the output times 0.70 and 0.71 s: the inputs' check on
+    # the output grid passes it, IDAS fails on it
+    broken = ca.Function("T", [t], [ca.if_else(ca.logic_and(t > 0.7005, t < 0.7095), np.nan, -3 * 35100.0)])
     with pytest.raises(SimulationError, match=r"IDAS failed between t = .* fastest-changing state") as info:
-        simulate(rotor, 2.0, np.zeros(rotor.n_x), rotor_inputs(rotor, blow_up), dt=0.01,
+        simulate(rotor, 2.0, np.zeros(rotor.n_x), rotor_inputs(rotor, broken), dt=0.01,
                  options=SimulationOptions(chunks=40))
     partial = info.value.partial
     assert isinstance(partial, TimeSeries) and not partial.meta["complete"]
