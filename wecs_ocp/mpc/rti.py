@@ -72,7 +72,7 @@ class _Buffered:
             self._buf.set_res(i, memoryview(a))
 
     def __call__(self, *args: np.ndarray | float) -> list[np.ndarray]:
-        for a, v in zip(self.ins, args):
+        for a, v in zip(self.ins[:len(args)], args, strict=True):
             a[:] = v
         self._eval()
         return self.outs
@@ -216,7 +216,7 @@ class RealTimeIteration:
     def _expand(self, step: dict, y: np.ndarray, lam_a: np.ndarray, lam_y: np.ndarray) -> tuple:
         """(dw, lam_x, lam_g) of the full QP from the condensed one's solution."""
         L = self._lay
-        N, nx, nv, nu, st, nr, ng = L.N, L.nx, L.nv, L.nu, L.stage, self._nr, self._ng
+        N, nx, nv, nr, ng = L.N, L.nx, L.nv, self._nr, self._ng
         yk = y[:N * nr].reshape(N, nr)
         dv = step["T"][:, :, 0] + np.einsum("nvr,nr->nv", step["T"][:, :, 1:], yk)
         dz = np.concatenate([yk[:, :nx], dv, yk[:, nx:]], axis=1)
