@@ -37,13 +37,12 @@ CODEGEN_ENV = "WECS_OCP_CODEGEN"
 AUTO_COMPILE_MAX_STATES = 250
 
 #: The integrator's first step, as a fraction of the first output time (SUNDIALS' ``step0``). SUNDIALS'
-#: own estimate from the tolerances and the initial derivative is orders of magnitude smaller, and a
-#: loop that restarts the integrator at every sample (the MPC's plant, a controller in ``simulate``)
-#: pays the climb back to its working step each time: in ``python benchmarks/bench_plant.py`` a 50 ms
-#: sample of the ``dq`` plant took about 21 ms with SUNDIALS' estimate and 12 ms with a 1 ms first
-#: step, with the same errors against the plant integrated to 1e-8 (0.5, 1 and 2 ms alike); the
-#: NREL 5 MW under its ROSCO-like law needed 286 Jacobians in 2 s instead of 443. The error test
-#: still rejects a first step too long for the model (a stiff start), which then shrinks it.
+#: own estimate from the tolerances and the initial derivative is far smaller, and a loop that
+#: restarts the integrator at every sample (the MPC's plant, a controller in ``simulate``) pays the
+#: climb back to its working step each time: a 50 ms sample of the ``dq`` plant took 11.8-12.6 ms
+#: against 13.8-14.7 ms with SUNDIALS' estimate, and the NREL 5 MW under its ROSCO-like law needed
+#: 286 Jacobians in 2 s instead of 443 (docs/simulation.md, "The first step", gives the commands).
+#: The error test still rejects a first step too long for the model, which then shrinks it.
 FIRST_STEP_FRACTION = 0.02
 
 #: The compiled functions of :func:`dae_parts` that carry their Jacobian (IDAS's Newton matrix).
