@@ -36,15 +36,6 @@ CODEGEN_ENV = "WECS_OCP_CODEGEN"
 #: in cc1, not finished), so larger models run interpreted unless compiling is asked for.
 AUTO_COMPILE_MAX_STATES = 250
 
-#: The integrator's first step, as a fraction of the first output time (SUNDIALS' ``step0``). SUNDIALS'
-#: own estimate from the tolerances and the initial derivative is far smaller, and a loop that
-#: restarts the integrator at every sample (the MPC's plant, a controller in ``simulate``) pays the
-#: climb back to its working step each time: a 50 ms sample of the ``dq`` plant took 11.8-12.6 ms
-#: against 13.8-14.7 ms with SUNDIALS' estimate, and the NREL 5 MW under its ROSCO-like law needed
-#: 286 Jacobians in 2 s instead of 443 (docs/simulation.md, "The first step", gives the commands).
-#: The error test still rejects a first step too long for the model, which then shrinks it.
-FIRST_STEP_FRACTION = 0.02
-
 #: The compiled functions of :func:`dae_parts` that carry their Jacobian (IDAS's Newton matrix).
 DIFFERENTIATED = ("wecs_res",)
 
@@ -101,8 +92,7 @@ def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs:
                    n_p: int, *, rtol: float, atol: float, max_order: int | None = None, max_step: float = 0.0,
                    quadratures: bool = False, solver: str = "auto", name: str = "dae",
                    compiled: bool | None = None, linear_solver: str = "csparse") -> ca.Function:
-    """A CasADi integrator of ``dae`` from t = 0 to the output times ``grid``, its first step
-    :data:`FIRST_STEP_FRACTION` of the first output time.
+    """A CasADi integrator of ``dae`` from t = 0 to the output times ``grid``.
 
     Parameters
     ----------
@@ -173,8 +163,7 @@ def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs:
         spec["ode"], alg = dae.function(tau, x, z, u, ca.MX(0, 1))
     if idas:
         spec.update(z=z, alg=alg)
-    opts: dict[str, object] = {"abstol": atol, "reltol": rtol, "linear_solver": linear_solver,
-                               "step0": FIRST_STEP_FRACTION * float(times[0])}
+    opts: dict[str, object] = {"abstol": atol, "reltol": rtol, "linear_solver": linear_solver}
     if max_order is not None:
         opts["max_order"] = max_order
     if max_step > 0:
