@@ -22,6 +22,11 @@
    ``WECS_OCP_CODEGEN=1`` compiles) had not compiled after 13 CPU-minutes of gcc at 7.7 GB, so models this
    large are not compiled by default (``wecs_ocp.integrator``) and not here.
 
+5. The ``paper`` preset with the quasi-static gearbox (``build_model(..., gearbox="quasi-static")``:
+   no kHz mesh modes), compiled, on the case of 1., with its largest difference from the flexible
+   gearbox's compiled run in rotor speed, LSS torque, electrical power, ring displacement and
+   tower-top motion.
+
 Targets (2 cores): paper >= 20x real time, dq >= 200x, the NREL 5 MW >= 50x, IDAS >= 3x faster
 than solve_ivp.
 """
@@ -70,18 +75,42 @@ def _compile(model) -> float:
 
 
 def preset_timings(quick: bool) -> list[dict]:
+    """Each preset interpreted and compiled, then the ``paper`` preset with the quasi-static gearbox
+    (compiled), with its largest difference from the flexible gearbox's compiled run (:func:`_difference`)."""
     turbine = load_turbine()
     rows = []
+    runs = {}
     for preset, t_end in (("dq", 100.0), ("paper", 0.5 if quick else 2.0)):
         model = preset_model(turbine, preset)
         compile_s = _compile(model)
         for compiled in (False, True):
-            r = run(turbine, scenario_wind("paper-constant", turbine), model=model, t_end=t_end,
-                    dt=0.002 if preset == "paper" else 0.01, options=SimulationOptions(compiled=compiled))
+            r = runs[preset] = run(turbine, scenario_wind("paper-constant", turbine), model=model, t_end=t_end,
+                                   dt=0.002 if preset == "paper" else 0.01, options=SimulationOptions(compiled=compiled))
             rows.append(_timing_row(f"paper-constant, preset {preset} ({t_end:g} s), "
                                     f"{'compiled' if compiled else 'interpreted'}", r, t_end, TARGETS[preset], compiled,
                                     compile_s, preset=preset))
+    model = build_model(turbine, "paper", gearbox="quasi-static")
+    compile_s = _compile(model)
+    r = run(turbine, scenario_wind("paper-constant", turbine), model=model, t_end=t_end, dt=0.002,
+            options=SimulationOptions(compiled=True))
+    rows.append(_timing_row(f"paper-constant, preset paper, quasi-static gearbox ({t_end:g} s), compiled", r, t_end,
+                            TARGETS["paper"], True, compile_s, preset="paper-quasi-static",
+                            difference=_difference(runs["paper"], r)))
     return rows
+
+
+#: The outputs compared between the flexible and the quasi-static gearbox (roles).
+COMPARED = ("rotor_speed", "lss_torque", "electrical_power", "gearbox_vibration", "tower_top_fa")
+
+
+def _difference(flexible, quasi_static) -> dict[str, float]:
+    """Largest difference of each :data:`COMPARED` output over the run, on the flexible run's largest
+    absolute value."""
+    out = {}
+    for role in COMPARED:
+        a, b = flexible.series[flexible.model.signals[role]], quasi_static.series[quasi_static.model.signals[role]]
+        out[role] = float(np.max(np.abs(a - b)) / np.max(np.abs(a)))
+    return out
 
 
 def nrel5mw_timings(quick: bool) -> list[dict]:
@@ -172,6 +201,9 @@ def main() -> None:
               f"{'':<48} per simulated s: {row['steps_per_s']:8.0f} steps, {row['residuals_per_s']:8.0f} residuals "
               f"({row['residual_us']:.0f} us each), {row['jacobians_per_s']:6.0f} Jacobians ({row['jacobian_us']:.0f} us "
               f"each); {100 * row['share']:.0f} % of the wall time in them")
+    qs = next(r for r in rows if r["preset"] == "paper-quasi-static")
+    print("quasi-static against the flexible gearbox (paper, compiled), largest difference on the flexible run's "
+          "largest value: " + ", ".join(f"{k} {v:.1e}" for k, v in qs["difference"].items()))
     for preset in ("dq", "paper"):
         a, b = (next(r for r in rows if r["preset"] == preset and r["compiled"] is c) for c in (False, True))
         print(f"preset {preset}: compiled over interpreted, wall time ratio {a['value'] / b['value']:.2f}; "

@@ -52,9 +52,14 @@ OVERSPEED = 1.2
 #: allowance on the pitch limits before a run is stopped (rad): the servo's position loop settles onto a stop
 PITCH_MARGIN = np.radians(0.5)
 #: IDAS settings under the baseline: every held step of the pitch reference excites the servos' and the gear
-#: meshes' fast modes, and at 1e-6 IDAS resolves them with about 1200 steps per 0.05 s sample (dq, 18 m/s:
-#: 1.5 s a sample) against about 70 at 1e-4 (0.14 s), the closed loop's plant tolerance (mpc.plant.SampledPlant)
-LOOP_OPTIONS = SimulationOptions(rtol=1e-4, atol=1e-4)
+#: meshes' fast modes, and at rtol 1e-6 IDAS resolves them with about 1200 steps per 0.05 s sample (dq, 18 m/s:
+#: 1.5 s a sample) against about 70 at 1e-4 (0.14 s), the closed loop's plant tolerance (mpc.plant.SampledPlant).
+#: The absolute tolerance acts on every state and algebraic variable in its SI unit: at 1e-4 it left uncontrolled
+#: the inflow angle of the paper's tip section at 5 m/s (about 1e-4 rad, a = 0.998: IDAS's prediction crossed
+#: phi = 0, where Ning's residual changes branch, and the abc model's run failed) and the gear-mesh deflections
+#: (1e-6 m); at 1e-6 the dq run of the paper's constant-wind case costs the same and closes its energy balance
+#: to 6e-5 instead of 1e-3 (docs/simulation.md)
+LOOP_OPTIONS = SimulationOptions(rtol=1e-4, atol=1e-6)
 #: IDAS settings under the ROSCO-like law of a variable-speed turbine: at 1e-4 the NREL 5 MW's energy balance over
 #: 2 s with the commands held closes to 1.5e-3, at 1e-6 to 1.4e-5 (measured)
 VS_LOOP_OPTIONS = SimulationOptions(rtol=1e-6, atol=1e-6)
@@ -293,7 +298,8 @@ def _baseline(model: TurbineModel, wind: WindSeries, t_end: float, pitch0: float
 
     angle = model if model.pitch_input == "angle" else with_options(model, pitch_input="angle")
     mean_wind = round(float(np.mean(wind(np.linspace(0.0, t_end, 201)))), 1)
-    key = (id(model.turbine), model.preset.name, model.meta.get("sections"), model.shear_exponent, mean_wind)
+    key = (id(model.turbine), model.preset.name, model.meta.get("sections"), model.meta.get("gearbox"),
+           model.shear_exponent, mean_wind)
     if key not in _NOTCHES:   # the linearisation of the whole turbine: once per model and mean wind
         lin = angle if angle.aero != "algebraic" else with_options(angle, aero="rootfinder")
         _NOTCHES[key] = (model.turbine, power_resonance(lin, mean_wind))

@@ -38,6 +38,12 @@ def test_simulate_json_and_files(capsys, tmp_path):
     (["simulate", "--wind-file", "no/such.csv"], "cannot read the wind file"),
     (["simulate", "--scenario", "ntm", "--mean-wind", "-3"], "--mean-wind must be positive"),
     (["paper", "--t-end", "0"], "--t-end must be positive"),
+    (["simulate", "--scenario", "ntm", "--preset", "reduced", "--gearbox", "quasi-static"],
+     "--gearbox quasi-static is an option of the staged gearbox"),
+    (["simulate", "--scenario", "ntm", "--turbine", "nrel5mw", "--gearbox", "quasi-static"],
+     "this turbine has a ratio drivetrain, without gear meshes"),
+    (["simulate", "--scenario", "ntm", "--controller", "mpc", "--gearbox", "quasi-static"],
+     "the MPC run builds its own plant with the flexible gearbox"),
 ])
 def test_bad_arguments(capsys, args, message):
     assert main(args) == 2

@@ -55,10 +55,12 @@ def test_fig25_steady_speed_ratio_and_torque(turbine, flexible):
     assert y[comp.index("y", "lss_torque")] == pytest.approx(60.0, rel=1e-12)
 
 
-def test_ring_housing_displacement_is_the_ring_reaction(turbine):
-    """Static ring reaction of a planetary with carrier input: T_r = T_c z_r / (z_r + z_s)."""
+@pytest.mark.parametrize("flexible", [True, False])
+def test_ring_housing_displacement_is_the_ring_reaction(turbine, flexible):
+    """Static ring reaction of a planetary with carrier input: T_r = T_c z_r / (z_r + z_s); the
+    quasi-static gearbox's (flexible=False) ring displacement is the same, from its one twist."""
     gb = turbine.gearbox
-    comp = drivetrain(turbine)
+    comp = drivetrain(turbine, flexible=flexible)
     T_c = 140e3
     x, w_gen = steady(comp, T_c)
     vib = comp.evaluate(x, u=np.array([1.0, w_gen]))["y"][comp.index("y", "gearbox_vibration")]

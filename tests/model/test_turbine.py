@@ -18,6 +18,11 @@ def dq(turbine):
     return build_model(turbine, "dq")
 
 
+@pytest.fixture(scope="module")
+def quasi_static(turbine):
+    return build_model(turbine, "dq", gearbox="quasi-static")
+
+
 def test_presets_state_counts(turbine):
     n = {p: preset_model(turbine, p).dae.n_x for p in ("paper", "dq", "reduced")}
     # paper = dq + the abc generator's rotor angle, three more flux and one grid phase and current
@@ -27,6 +32,28 @@ def test_presets_state_counts(turbine):
     assert n["reduced"] == 16
     # per added section: 10 states on each of 3 blades, 8 on the tower (two beams, 2 flows + 2 deformations)
     assert build_model(turbine, "dq", sections=6).dae.n_x == n["dq"] + 3 * (3 * 10 + 8)
+
+
+def test_the_quasi_static_gearbox_has_the_flexible_statics(dq, quasi_static):
+    """The quasi-static gearbox is the flexible one's static condensation: trimmed, both give the same
+    speeds, torques, power and ring displacement; it drops the gear bodies and mesh deflections."""
+    # 10 gear bodies and 11 independent deflections (both shafts' among them) become one lumped
+    # body and the two shafts' twists
+    assert quasi_static.dae.n_x == dq.dae.n_x - (10 + 11) + (1 + 2)
+    a, b = steady_state(dq, 13.0), steady_state(quasi_static, 13.0)
+    for key in ("rotor_speed", "generator_speed", "lss_torque", "hss_torque", "electrical_power", "gearbox_vibration"):
+        ya, yb = a.value(dq.signals[key]), b.value(quasi_static.signals[key])
+        assert yb == pytest.approx(ya, rel=1e-7), key
+    assert abs(a.value(dq.signals["gearbox_vibration"])) > 1e-6   # m: the ring is loaded
+    assert with_options(quasi_static, aero="algebraic").dae.n_x == quasi_static.dae.n_x
+    with pytest.raises(ParameterError, match="gearbox must be one of flexible, quasi-static"):
+        build_model(dq.turbine, "dq", gearbox="rigid")
+
+
+def test_the_quasi_static_gearbox_closes_its_energy_balance(turbine, quasi_static):
+    r = run(turbine, wind.step(10.0, 11.0, 0.05, 2.0), model=quasi_static, dt=0.01)
+    assert r.series.meta["complete"] and r.series.meta["gearbox"] == "quasi-static"
+    assert energy_balance_error(r.series) < 1e-4
 
 
 @pytest.mark.parametrize("preset, t_end", [("dq", 2.0), ("reduced", 2.0), ("paper", 0.1)])
@@ -84,15 +111,18 @@ def test_the_abc_operating_point_has_the_algebraic_inflow_of_its_model(turbine):
     assert np.max(np.abs(alg)) < 1e-8
 
 
-def test_algebraic_and_rootfinder_inflow_agree(turbine, dq):
-    """The BEM solved in its block and the inflow angles as DAE algebraics are the same model."""
-    op = steady_state(dq, 9.0)
-    ins = {"wind": wind.step(9.0, 10.0, 0.1, 0.6), "grid_voltage": 1.0, **{k: 0.0 for k in dq.pitch_inputs()}}
+def test_algebraic_and_rootfinder_inflow_agree(quasi_static):
+    """The BEM solved in its block and the inflow angles as DAE algebraics are the same model. (On the
+    quasi-static gearbox: the kHz mesh modes have nothing to do with the BEM's two forms, and at this
+    tolerance they tripled the rootfinder form's steps.)"""
+    m = quasi_static
+    op = steady_state(m, 9.0)
+    ins = {"wind": wind.step(9.0, 10.0, 0.1, 0.6), "grid_voltage": 1.0, **{k: 0.0 for k in m.pitch_inputs()}}
     opts = SimulationOptions(rtol=1e-7, atol=1e-7, chunks=1)
-    a = simulate(dq.dae, 0.6, op.x, ins, dt=0.05, options=opts)
-    b = simulate(with_options(dq, aero="algebraic").dae, 0.6, op.x, ins, dt=0.05, options=opts)
+    a = simulate(m.dae, 0.6, op.x, ins, dt=0.05, options=opts)
+    b = simulate(with_options(m, aero="algebraic").dae, 0.6, op.x, ins, dt=0.05, options=opts)
     for key in ("lss_torque", "electrical_power", "tower_top_fa"):
-        ya, yb = a[dq.signals[key]], b[dq.signals[key]]
+        ya, yb = a[m.signals[key]], b[m.signals[key]]
         assert np.max(np.abs(ya - yb)) < 1e-4 * np.max(np.abs(ya)) + 1e-9
 
 
@@ -172,7 +202,7 @@ def test_nrel5mw_runs_with_a_closed_energy_balance(nrel5mw_dq):
     fast = with_options(m, aero="algebraic")
     ins = {"wind": wind.step(8.0, 9.0, 0.05, 1.0), "generator_torque_ref": op.meta["generator_torque"],
            **{k: op.pitch for k in m.pitch_inputs()}}
-    r = simulate(fast.dae, 1.0, op.x, ins, dt=0.01, options=SimulationOptions(rtol=1e-7, atol=1e-7))
+    r = simulate(fast.dae, 1.0, op.x, ins, dt=0.01, options=SimulationOptions(rtol=1e-7, atol=1e-7, chunks=1))
     assert r.meta["complete"]
     assert energy_balance_error(r) < 1e-4
     speed = r[m.signals["rotor_speed"]]

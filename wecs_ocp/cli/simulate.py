@@ -14,7 +14,7 @@ from ..files import atomic_path, output_dir, output_file
 from ..linear.surface import preset_model, reference_wind
 from ..model.aero.dynamic_inflow import DYNAMIC_INFLOW
 from ..model.aero.dynamic_stall import DYNAMIC_STALL
-from ..model.turbine import PRESETS
+from ..model.turbine import GEARBOX_FORMS, PRESETS
 from ..results import COMPACT_VALUES, TimeSeries, compact_suffix, has_netcdf
 from ..scenarios import CONTROLLERS, PAPER_WINDOW, column_names, result_bytes, run, scenario_wind, summary
 from ..wind import SCENARIOS, WindSeries, extreme_operating_gust, from_csv, rotor_effective, turbulence
@@ -110,6 +110,9 @@ def _add_model_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--preset", choices=list(PRESETS), default="dq", help="model preset (default dq)")
     p.add_argument("--sections", type=int, default=None, help="beam sections of blades and tower (default 3)")
     p.add_argument("--shear", type=float, default=0.0, help="power-law wind shear exponent (default 0)")
+    p.add_argument("--gearbox", choices=GEARBOX_FORMS, default="flexible",
+                   help="staged gearbox: flexible (every body and mesh, the paper's; default) or quasi-static (meshes "
+                        "at their static deflection: no kHz mesh modes, about 10x faster with --preset paper)")
     add_turbine(p)
 
 
@@ -212,8 +215,8 @@ def _check_wind(wind: WindSeries, t_end: float, dt: float) -> None:
               f"{float(wind.speed[-1]):.4g} m/s from t = {wind.t_end:g} s to {t_end:g} s", file=sys.stderr)
 
 
-def _unsteady(args: argparse.Namespace, controller: str) -> dict[str, str]:
-    """The build_model keywords of --dynamic-inflow and --dynamic-stall (only those set)."""
+def _model_options(args: argparse.Namespace, controller: str) -> dict[str, str]:
+    """The build_model keywords of --dynamic-inflow, --dynamic-stall and --gearbox (only those set)."""
     chosen = {k: getattr(args, k) for k in ("dynamic_inflow", "dynamic_stall") if getattr(args, k) != "none"}
     if chosen and args.preset == "reduced":
         raise ParameterError(f"--{next(iter(chosen)).replace('_', '-')} is an option of the section BEM; the reduced "
@@ -221,6 +224,14 @@ def _unsteady(args: argparse.Namespace, controller: str) -> dict[str, str]:
     if chosen and controller == "mpc":
         raise ParameterError(f"--{next(iter(chosen)).replace('_', '-')}: the MPC run builds its own plant without "
                              "unsteady aerodynamics; use --controller baseline or none")
+    if args.gearbox != "flexible":
+        if args.preset == "reduced":
+            raise ParameterError(f"--gearbox {args.gearbox} is an option of the staged gearbox of --preset dq or "
+                                 "paper; the reduced preset has its equivalent shaft")
+        if controller == "mpc":
+            raise ParameterError(f"--gearbox {args.gearbox}: the MPC run builds its own plant with the flexible "
+                                 "gearbox; use --controller baseline or none")
+        chosen["gearbox"] = args.gearbox
     return chosen
 
 
@@ -229,7 +240,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     out = output_file(args.out, "--out", (".csv", ".nc")) if args.out else None
     plots = output_dir(args.plot, "--plot") if args.plot else None
     controller, pitch = _controller(args)
-    unsteady = _unsteady(args, controller)
+    options = _model_options(args, controller)
     patterns = _patterns(args)
     turbine = turbine_from(args)
     box = wind_box(args, turbine)
@@ -239,7 +250,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     model = None
     outputs = None
     if controller != "mpc":
-        model = preset_model(turbine, args.preset, sections=args.sections, shear_exponent=args.shear, **unsteady,
+        model = preset_model(turbine, args.preset, sections=args.sections, shear_exponent=args.shear, **options,
                              **({} if box is None else {"wind_box": box}))
         names = column_names(model)
         chosen = _selected(names, patterns)
@@ -252,7 +263,8 @@ def run_simulate(args: argparse.Namespace) -> int:
                 outputs=outputs)
     except SimulationError as exc:
         raise SimulationError(f"{exc}{_save_partial(exc, out, patterns)}") from None
-    s = summary(r) | {"dynamic_inflow": args.dynamic_inflow, "dynamic_stall": args.dynamic_stall}
+    s = summary(r) | {"dynamic_inflow": args.dynamic_inflow, "dynamic_stall": args.dynamic_stall,
+                      "gearbox": args.gearbox}
     series = r.series if patterns is None else r.series.select(patterns)
     if out:
         series.save(out)

@@ -102,6 +102,9 @@ AERO = ("rootfinder", "algebraic", "surface", "none")
 #: the two forms of the section BEM (the full plant's choice): its inflow angles as the DAE's
 #: algebraic variables, or solved by the rootfinder inside each block (the ODE form)
 BEM_FORMS = ("algebraic", "rootfinder")
+#: the staged gearbox's two fidelities: every body and mesh (the paper's Fig. 24), or the meshes
+#: held at their static deflection (one lumped gear body; no 0.8-3 kHz mesh modes)
+GEARBOX_FORMS = ("flexible", "quasi-static")
 
 
 @dataclass(frozen=True, eq=False)
@@ -357,7 +360,7 @@ def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = 
                 aero: str | None = None, surface: AeroSurface | None = None, prefix: str = "",
                 dynamic_inflow: str | OyeInflow = "none", dynamic_stall: str | OyeStall = "none",
                 wind_box: WindBox | None = None, tower_shadow: TowerShadow | None = None,
-                pitch_limits: bool = True) -> TurbineModel:
+                pitch_limits: bool = True, gearbox: str = "flexible") -> TurbineModel:
     """Assemble the turbine.
 
     Parameters
@@ -405,7 +408,23 @@ def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = 
         kinematic actuators' pitch range and rate limit). False builds the drives' laws without
         them: the model of an optimiser, whose bounds keep the commands and states within the
         limits and whose dynamics must be smooth (a clip is a kink with a zero gradient beyond it).
+    gearbox : {"flexible", "quasi-static"}
+        The staged gearbox of the ``paper`` and ``dq`` presets. "flexible" (default, the paper's):
+        every gear body and mesh of Fig. 24. "quasi-static": the gear bodies turn rigidly with the
+        teeth ratio as one lumped inertia, the low-speed spring carries the series stiffness of
+        the shafts and meshes (the first drivetrain torsion mode kept), and the meshes and the
+        ring sit at their static deflection under the transmitted torque
+        (:func:`~wecs_ocp.model.drivetrain.gearbox.rigid_gearbox`): the 0.8-3 kHz mesh modes are
+        gone, and with them most of the abc model's integration steps. An approximation, with
+        its error measured in docs/simulation.md.
     """
+    if gearbox not in GEARBOX_FORMS:
+        raise ParameterError(f"gearbox must be one of {', '.join(GEARBOX_FORMS)}, got '{gearbox}'")
+    if gearbox != "flexible" and (preset == "reduced" or isinstance(turbine.drivetrain, RatioDrivetrainParams)):
+        has = "the reduced preset has its equivalent shaft" if preset == "reduced" else \
+            "this turbine has a ratio drivetrain, without gear meshes"
+        raise ParameterError(f"gearbox '{gearbox}' is an option of the staged gearbox of the 'paper' and 'dq' "
+                             f"presets; {has}: drop the option")
     if pitch_input not in ("angle", "voltage"):
         raise ParameterError(f"pitch_input must be 'angle' or 'voltage', got '{pitch_input}'")
     aero = aero or ("surface" if preset == "reduced" else "rootfinder")
@@ -502,7 +521,7 @@ def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = 
         inputs += parts.inputs
         if structure.axes is not None:   # the principal axes turn with the pitch drive's angle
             links.append(Link(_role_output(parts.comps[0], "pitch"), f"blade{k}.pitch"))
-    parts = _powertrain(turbine, pre)
+    parts = _powertrain(turbine, pre if gearbox == "flexible" else replace(pre, flexible_gearbox=False))
     comps += parts.comps
     bonds += parts.bonds + [Bond(f"{rotor_name}.lss", "drivetrain.rotor")]
     links += parts.links
@@ -510,11 +529,11 @@ def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = 
 
     dae = assemble(f"wecs_{preset}", comps, bonds, links, inputs, blocks,
                    meta={"preset": preset, "sections": n, "pitch_input": pitch_input, "aero": aero,
-                         "pitch_limits": pitch_limits, "dynamic_inflow": _option_name(inflow),
+                         "pitch_limits": pitch_limits, "gearbox": gearbox, "dynamic_inflow": _option_name(inflow),
                          "dynamic_stall": _option_name(stall)}, prefix=prefix)
     return TurbineModel(turbine=turbine, preset=pre, dae=dae, blade=blade, pitch_input=pitch_input,
                         shear_exponent=shear_exponent, signals=output_roles(dae), aero=aero,
-                        meta={"sections": sections, "prefix": prefix, "pitch_limits": pitch_limits,
+                        meta={"sections": sections, "prefix": prefix, "pitch_limits": pitch_limits, "gearbox": gearbox,
                               "bonds": [(b.a, b.b) for b in bonds],
                           "dynamic_inflow": dynamic_inflow, "dynamic_stall": dynamic_stall,
                               "wind_box": wind_box, "tower_shadow": tower_shadow,
@@ -835,7 +854,8 @@ def with_options(model: TurbineModel, **changes: object) -> TurbineModel:
                              "dynamic_inflow": model.meta.get("dynamic_inflow", "none"),
                              "dynamic_stall": model.meta.get("dynamic_stall", "none"),
                              "wind_box": model.meta.get("wind_box"), "tower_shadow": model.meta.get("tower_shadow"),
-                             "pitch_limits": model.meta.get("pitch_limits", True)}
+                             "pitch_limits": model.meta.get("pitch_limits", True),
+                             "gearbox": model.meta.get("gearbox", "flexible")}
     if changes.get("preset", model.preset.name) != model.preset.name and "aero" not in changes:
         kw["aero"] = None   # the new preset's default form
     kw.update(changes)
@@ -843,4 +863,4 @@ def with_options(model: TurbineModel, **changes: object) -> TurbineModel:
     return build_model(model.turbine, preset, **kw)  # type: ignore[arg-type]
 
 
-__all__ = ["AERO", "BEM_FORMS", "PRESETS", "Preset", "TurbineModel", "build_model", "with_options"]
+__all__ = ["AERO", "BEM_FORMS", "GEARBOX_FORMS", "PRESETS", "Preset", "TurbineModel", "build_model", "with_options"]

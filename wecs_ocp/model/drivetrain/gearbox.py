@@ -7,10 +7,13 @@ Two fidelities with the same ports, so that either is a drop-in for the other:
   spring-dampers along the line of action, eqs. 20-23), the two parallel stages of Fig. 23
   (mesh compliance K1, D1, K2, D2 and stage-shaft compliance Kst1, Dst1, Kst2, Dst2), the main
   shaft (Kms, Dms) and the high-speed shaft (Khs, Dhs): Fig. 24.
-* :func:`rigid_gearbox` (or ``drivetrain(flexible=False)``): one transformer of ratio 60 with
-  the gear bodies lumped into one inertia on its high-speed side, between the two compliant
-  shafts (the shafts give the ports their causality). Its low-speed spring carries the series
-  stiffness of the main shaft and all gearbox compliances, so the first torsion mode is kept.
+* :func:`rigid_gearbox` (or ``drivetrain(flexible=False)``), the quasi-static gearbox: one
+  transformer of ratio 60 with the gear bodies lumped into one inertia on its high-speed side,
+  between the two compliant shafts (the shafts give the ports their causality). Its low-speed
+  spring carries the series stiffness of the main shaft and all gearbox compliances (static
+  condensation), so the first torsion mode is kept and the 0.8-3 kHz mesh modes are not: the
+  meshes and the ring sit at their static deflection under the transmitted torque
+  (:func:`static_deflections`), and ``gearbox_vibration`` is the ring's static displacement.
 
 Layout (Fig. 20): rotor -- main shaft -- carrier; sun -- stage-1 shaft -- gear 1 (z1 = 70);
 gear 1 meshes gear 2 (z2 = 20); gear 2 -- stage-2 shaft -- gear 3 (z3 = 51); gear 3 meshes
@@ -135,11 +138,13 @@ def _flexible_network(t: Turbine) -> tuple[list[str], np.ndarray, list[_Spring]]
     return bodies, inertia, springs
 
 
-def equivalent_lss_stiffness(t: Turbine) -> float:
-    """Static torsional stiffness from the rotor end to gear 4 held fixed, referred to the LSS (N m/rad).
+def _static_condensation(t: Turbine) -> tuple[float, dict[str, float]]:
+    """The flexible network's statics with gear 4 held and the rotor end turned by one radian.
 
-    The main shaft, the planetary meshes, the ring-housing joint, the parallel meshes and the
-    stage shafts in series (static condensation of the flexible network's stiffness matrix).
+    Static condensation of the stiffness matrix S = G' diag(K) G onto the rotor end: the bodies
+    take q_b = -S_bb^-1 S_br, every spring the deflection G [q_b; 1]. Returns the series stiffness
+    referred to the LSS (N m/rad) and each spring's deflection per radian of LSS twist (m/rad or
+    rad/rad), the high-speed shaft excluded.
     """
     bodies, _, springs = _flexible_network(t)
     keep = [i for i, b in enumerate(bodies) if b != "gear4"] + [len(bodies)]  # bodies and the rotor end
@@ -147,7 +152,28 @@ def equivalent_lss_stiffness(t: Turbine) -> float:
     G = np.array([s.row for s in springs])[:, keep]
     S = G.T @ np.diag([s.K for s in springs]) @ G
     b, r = slice(0, len(keep) - 1), len(keep) - 1
-    return float(S[r, r] - S[r, b] @ np.linalg.solve(S[b, b], S[b, r]))
+    q_b = -np.linalg.solve(S[b, b], S[b, r])
+    deflection = G @ np.append(q_b, 1.0)
+    stiffness = float(S[r, r] + S[r, b] @ q_b)
+    return stiffness, {s.name: float(d) for s, d in zip(springs, deflection, strict=True)}
+
+
+def equivalent_lss_stiffness(t: Turbine) -> float:
+    """Static torsional stiffness from the rotor end to gear 4 held fixed, referred to the LSS (N m/rad).
+
+    The main shaft, the planetary meshes, the ring-housing joint, the parallel meshes and the
+    stage shafts in series (static condensation of the flexible network's stiffness matrix).
+    """
+    return _static_condensation(t)[0]
+
+
+def static_deflections(t: Turbine) -> dict[str, float]:
+    """Each spring's static deflection per radian of LSS twist (rotor end to gear 4), by name.
+
+    The quasi-static gearbox's mesh, ring and stage-shaft deflections: at a twist theta of its
+    low-speed spring (torque K_eq theta) the flexible network, held static, has these times theta.
+    """
+    return _static_condensation(t)[1]
 
 
 def _rigid_network(t: Turbine) -> tuple[list[str], np.ndarray, list[_Spring]]:
@@ -214,7 +240,8 @@ def drivetrain(turbine: Turbine, *, flexible: bool = True, name: str = "drivetra
         ``omega_gearbox`` (rad/s, high-speed side), ``theta_high_speed_shaft``.
         Outputs: ``torque_rotor``, ``torque_generator`` (N m, port efforts, see module
         docstring), ``lss_torque``, ``hss_torque`` (N m, shaft torques, positive when power flows
-        from rotor to generator), ``gearbox_vibration`` (m, ring-housing joint; 0 if rigid).
+        from rotor to generator), ``gearbox_vibration`` (m, ring-housing joint; its static
+        displacement if rigid).
         ``meta``: ``springs`` (name -> (K, D, unit)), ``deflections`` (Function x -> the deflection
         of every spring, in the order of ``springs``), ``bodies`` (name -> inertia), ``ratio``,
         ``flexible``.
@@ -255,7 +282,8 @@ def drivetrain(turbine: Turbine, *, flexible: bool = True, name: str = "drivetra
     ode = ca.vertcat(rate[independent], acc)
     e_ports = ca.mtimes(ca.DM(G[:, nb:]).T, F)
     j_ms, j_hs = idx["main_shaft"], idx["high_speed_shaft"]
-    vib = d_all[idx["ring_housing"]] if "ring_housing" in idx else ca.SX(0)
+    # the quasi-static gearbox: the ring's static deflection under the low-speed spring's twist
+    vib = d_all[idx["ring_housing"]] if flexible else static_deflections(turbine)["ring_housing"] * d_all[j_ms]
     y = ca.vertcat(e_ports[0], e_ports[1], F[j_ms], F[j_hs], vib)
     energy = 0.5 * ca.sum1(K * d_all**2) + 0.5 * ca.sum1(ca.DM(inertia) * w_bodies**2)
     dissipation = ca.sum1(D * rate**2)
