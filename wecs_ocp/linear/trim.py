@@ -288,14 +288,17 @@ def _new_problem(model: TurbineModel, prescribed_speed: bool) -> _Problem:
     z = v[n_xu:]
     f = dae.function(0.0, x, z, u, ca.MX(0, 1))
     ode = ca.vertcat(f[0][rows.tolist()], f[1])
-    residual = ca.Function("trim_residual", [v, beta, x_fix, u_fix], [ode, ca.jacobian(ode, v)])
     power = None
     if "electrical_power" in model.signals:
+        # one symbolic Jacobian for both problems (building it is most of a large model's trim setup)
         P = ca.MX.sym("P")
         y = dae.output_function(0.0, x, z, u, ca.MX(0, 1))[dae.index("y", model.signals["electrical_power"])]
         r = ca.vertcat(ode, POWER_SCALE * (y - P))
-        w = ca.vertcat(v, beta)
-        power = ca.Function("trim_power", [v, beta, x_fix, u_fix, P], [r, ca.jacobian(r, w)])
+        J = ca.jacobian(r, ca.vertcat(v, beta))
+        residual = ca.Function("trim_residual", [v, beta, x_fix, u_fix], [ode, J[:ode.shape[0], :n_v]])
+        power = ca.Function("trim_power", [v, beta, x_fix, u_fix, P], [r, J])
+    else:
+        residual = ca.Function("trim_residual", [v, beta, x_fix, u_fix], [ode, ca.jacobian(ode, v)])
     unknown_names = [names[i] for i in free] + [dae.input_names[i] for i in u_free] + dae.algebraic_names
     pitch_in_v = np.zeros(n_v)
     pitch_in_v[[k for k, i in enumerate(free) if i in pitch_x]] = 1.0
@@ -590,9 +593,9 @@ def _controlled_problem(model: TurbineModel) -> _Controlled:
     y = dae.output_function(0.0, x, z, u, ca.MX(0, 1))
     omega_g = y[dae.index("y", model.signals["generator_speed"])]
     p_e = y[dae.index("y", model.signals["electrical_power"])]
-    w = ca.vertcat(v, T, beta)
-    fun = ca.Function("controlled_trim", [v, T, beta, x_fix, u_fix],
-                      [r, ca.jacobian(r, w), omega_g, ca.jacobian(omega_g, w), p_e])
+    J = ca.jacobian(ca.vertcat(r, omega_g), ca.vertcat(v, T, beta))   # one symbolic Jacobian for both
+    n_r = r.shape[0]
+    fun = ca.Function("controlled_trim", [v, T, beta, x_fix, u_fix], [r, J[:n_r, :], omega_g, J[n_r:, :], p_e])
     names = [dae.state_names[i] for i in rows] + [f"0 = alg({n})" for n in dae.algebraic_names]
     return _Controlled(free=rows, rows=rows, torque=np.array(gen, dtype=int), fun=fun, names=names)
 
