@@ -90,7 +90,7 @@ def compiled_parts(dae: Dae, compiled: bool | None) -> dict[str, ca.Function] | 
 
 def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs: Callable[[ca.MX, ca.MX], ca.MX],
                    n_p: int, *, rtol: float, atol: float, max_order: int | None = None, max_step: float = 0.0,
-                   quadratures: bool = False, solver: str = "auto", name: str = "dae",
+                   first_step: float = 0.0, quadratures: bool = False, solver: str = "auto", name: str = "dae",
                    compiled: bool | None = None, linear_solver: str = "csparse") -> ca.Function:
     """A CasADi integrator of ``dae`` from t = 0 to the output times ``grid``.
 
@@ -112,6 +112,10 @@ def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs:
         Largest BDF order (SUNDIALS' default, 5, when None).
     max_step : float (s)
         Largest step; 0: no limit.
+    first_step : float (s)
+        SUNDIALS' first step (``step0``, at most the first output time); 0: its own estimate, which
+        after a restart is of the order of 1e-5 s, so that its step doubles some seven times, with
+        a Jacobian at nearly every doubling, before it reaches its working size.
     quadratures : bool
         Integrate the DAE's energy quadratures too (:meth:`Dae.simulation_function`; output ``qf``).
     solver : {"auto", "idas", "cvodes"}
@@ -168,6 +172,8 @@ def dae_integrator(dae: Dae, grid: float | Sequence[float] | np.ndarray, inputs:
         opts["max_order"] = max_order
     if max_step > 0:
         opts["max_step_size"] = max_step
+    if first_step > 0:
+        opts["step0"] = min(first_step, float(times[0]))
     if idas:
         opts["calc_ic"] = True
     return ca.integrator(name, "idas" if idas else "cvodes", spec, 0.0, times.tolist(), opts)

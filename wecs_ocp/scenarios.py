@@ -51,6 +51,12 @@ CONTROLLERS = ("baseline", "none", "mpc")
 OVERSPEED = 1.2
 #: allowance on the pitch limits before a run is stopped (rad): the servo's position loop settles onto a stop
 PITCH_MARGIN = np.radians(0.5)
+#: IDAS's first step after each sample's restart in a sampled loop (s): 2 % of the 50 ms sample. From its
+#: own estimate (about 1e-5 s) the step doubled some seven times, with a Jacobian at nearly every doubling:
+#: 14 Jacobians per sample on the dq model under the PI, 11 on the NREL 5 MW under its law; with 1 ms, 60 s of
+#: the paper's case under the PI took 8.3 s instead of 10.6 s and 2 s of the NREL 5 MW's step 17.5 s instead
+#: of 26.4 s, the same power and energy balance (docs/simulation.md)
+LOOP_FIRST_STEP = 1e-3
 #: IDAS settings under the baseline: every held step of the pitch reference excites the servos' and the gear
 #: meshes' fast modes, and at rtol 1e-6 IDAS resolves them with about 1200 steps per 0.05 s sample (dq, 18 m/s:
 #: 1.5 s a sample) against about 70 at 1e-4 (0.14 s), the closed loop's plant tolerance (mpc.plant.SampledPlant).
@@ -58,11 +64,11 @@ PITCH_MARGIN = np.radians(0.5)
 #: the inflow angle of the paper's tip section at 5 m/s (about 1e-4 rad, a = 0.998: IDAS's prediction crossed
 #: phi = 0, where Ning's residual changes branch, and the abc model's run failed) and the gear-mesh deflections
 #: (1e-6 m); at 1e-6 the dq run of the paper's constant-wind case costs the same and closes its energy balance
-#: to 6e-5 instead of 1e-3 (docs/simulation.md)
-LOOP_OPTIONS = SimulationOptions(rtol=1e-4, atol=1e-6)
+#: to 6e-5 instead of 1e-3 (docs/simulation.md). Every sample restarts IDAS: :data:`LOOP_FIRST_STEP`.
+LOOP_OPTIONS = SimulationOptions(rtol=1e-4, atol=1e-6, first_step=LOOP_FIRST_STEP)
 #: IDAS settings under the ROSCO-like law of a variable-speed turbine: at 1e-4 the NREL 5 MW's energy balance over
 #: 2 s with the commands held closes to 1.5e-3, at 1e-6 to 1.4e-5 (measured)
-VS_LOOP_OPTIONS = SimulationOptions(rtol=1e-6, atol=1e-6)
+VS_LOOP_OPTIONS = SimulationOptions(rtol=1e-6, atol=1e-6, first_step=LOOP_FIRST_STEP)
 #: sample time of the ROSCO-like law in the loop (s): 20 Hz, the baseline PI's
 ROSCO_SAMPLE_TIME = 0.05
 

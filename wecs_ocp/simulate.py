@@ -46,6 +46,7 @@ _STATS = {"nsteps": "integrator_steps", "n_call_daeF": "residual_evaluations", "
 @dataclass(frozen=True)
 class SimulationOptions:
     """IDAS settings: rtol, atol (relative and absolute tolerances), max_step (s, 0 = free),
+    first_step (s, 0 = IDAS's own estimate, see :func:`wecs_ocp.integrator.dae_integrator`),
     chunks (pieces of the run, for progress and partial results), compiled (the DAE's residual
     and Jacobian as compiled C code; None: unless ``WECS_OCP_CODEGEN=0``, see
     :func:`wecs_ocp.integrator.dae_integrator`)."""
@@ -53,6 +54,7 @@ class SimulationOptions:
     rtol: float = 1e-6
     atol: float = 1e-6
     max_step: float = 0.0
+    first_step: float = 0.0
     chunks: int = 10
     compiled: bool | None = None
 
@@ -291,7 +293,7 @@ def simulate(dae: Dae, t_end: float, x0: np.ndarray, inputs: Mapping[str, InputS
         if steps not in integrators:
             F = dae_integrator(dae, dt * np.arange(1, steps + 1), lambda tau, p: u_of_t(p[0] + tau, p[1:]),
                                1 + len(held), rtol=opts.rtol, atol=opts.atol, max_step=opts.max_step,
-                               quadratures=True, solver="idas", name="sim", compiled=opts.compiled)
+                               first_step=opts.first_step, quadratures=True, solver="idas", name="sim", compiled=opts.compiled)
             integrators[steps] = ArrayCall(F, ("x0", "z0", "p"), ("xf", "zf", "qf"))
         return integrators[steps]
     stats = dict.fromkeys(_STATS, 0.0)
