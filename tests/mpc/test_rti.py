@@ -62,3 +62,17 @@ def test_the_rti_reports_its_parts(sample):
     assert stats["return_status"] == "Solve_Succeeded"
     assert set(stats) >= {"t_wall_nlp_qp_data", "t_wall_condensing", "t_wall_QP"}
     assert all(stats[k] > 0 for k in stats if k.startswith("t_wall_"))
+
+
+def test_a_stage_row_on_the_next_state_off_the_gap_diagonal_is_refused():
+    """The condensed QP keeps only the diagonal of each gap's next-state block: any other coupling of a
+    stage's rows to the next stage's state is refused when the RTI is built, not solved wrongly."""
+    from wecs_ocp.errors import MpcError
+    from wecs_ocp.mpc.rti import _blocks
+    # 2 stages of 3 rows over 4 columns (the first 2 the stage's state), then the final state (2)
+    gap_diagonal = ca.Sparsity.triplet(6, 10, [0, 1, 0, 1, 2], [0, 1, 4, 5, 3])
+    _blocks(gap_diagonal, 3, 4, 2, 2)
+    for row, col in ((0, 5), (2, 4)):   # a gap row off the diagonal, then an "other" row
+        coupled = ca.Sparsity.triplet(6, 10, [0, 1, row], [0, 1, col])
+        with pytest.raises(MpcError, match="other than through the gap's diagonal"):
+            _blocks(coupled, 3, 4, 2, 2)

@@ -89,6 +89,11 @@ def _blocks(sp: ca.Sparsity, row_block: int, col_block: int, n: int, extra: int)
     if np.any((k < n) & ~inside):
         raise MpcError("RTI: the NLP's Jacobian or Hessian couples stages beyond the next stage's state")
     flat = (k * row_block + rows % row_block) * (col_block + extra) + local
+    if extra:   # the next stage's state enters its gap row alone: the condensed QP keeps only that diagonal
+        nxt = inside & (local >= col_block)
+        if np.any(nxt & (rows % row_block != local - col_block)):
+            raise MpcError("RTI: a stage's rows depend on the next stage's state other than through the gap's "
+                           "diagonal; the condensed QP keeps only that diagonal")
     return flat[inside], inside
 
 
