@@ -461,7 +461,7 @@ def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = 
         if shear_exponent:
             raise ParameterError(f"the reduced preset takes a rotor-effective wind: no shear, got exponent {shear_exponent}")
         return _reduced(turbine, surface, sections, pitch_input, pitch_limits)
-    pre = PRESETS[preset]
+    pre = PRESETS[preset] if gearbox == "flexible" else replace(PRESETS[preset], flexible_gearbox=False)
     if not pre.flexible_rotor:
         raise ParameterError(f"preset '{preset}': the section-by-section assembly needs the flexible blades; the modal "
                              "rotor is the reduced preset's")
@@ -521,7 +521,7 @@ def build_model(turbine: Turbine, preset: str = "dq", *, sections: int | None = 
         inputs += parts.inputs
         if structure.axes is not None:   # the principal axes turn with the pitch drive's angle
             links.append(Link(_role_output(parts.comps[0], "pitch"), f"blade{k}.pitch"))
-    parts = _powertrain(turbine, pre if gearbox == "flexible" else replace(pre, flexible_gearbox=False))
+    parts = _powertrain(turbine, pre)
     comps += parts.comps
     bonds += parts.bonds + [Bond(f"{rotor_name}.lss", "drivetrain.rotor")]
     links += parts.links
