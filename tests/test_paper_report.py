@@ -60,3 +60,14 @@ def test_paper_command(capsys, tmp_path):
     assert not torque["agrees"] and "ends before the paper's window" in torque["reason"]
     assert main(["paper", "--out", str(tmp_path), "--t-end", "1", "--no-variable", "--no-data", "--quiet", "--json"]) == 0
     assert capsys.readouterr().err == ""
+
+
+def test_paper_command_on_the_quasi_static_gearbox(capsys, tmp_path):
+    assert main(["paper", "--out", str(tmp_path), "--t-end", "1", "--gearbox", "quasi-static", "--no-variable",
+                 "--no-data", "--quiet", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["gearbox"] == "quasi-static" and out["preset"] == "dq"
+    assert (tmp_path / "report.md").read_text().startswith("# Paper reproduction: Khaouch et al. (2016), preset `dq`, "
+                                                          "quasi-static gearbox")
+    assert main(["paper", "--out", str(tmp_path), "--preset", "reduced", "--gearbox", "quasi-static"]) == 2
+    assert "the reduced preset has its equivalent shaft" in capsys.readouterr().err
