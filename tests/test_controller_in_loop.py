@@ -18,6 +18,19 @@ def test_baseline_holds_rated_power_in_turbulence(capsys):
     assert s["electrical_power_w"] == pytest.approx(750e3, rel=0.03)
 
 
+@pytest.mark.slow
+def test_the_abc_model_starts_the_paper_case_under_the_pi(capsys):
+    """The paper's constant-wind start (5 m/s, the tip section's inflow angle about 1e-4 rad) under the PI
+    on the abc model: at the loop's former absolute tolerance of 1e-4 IDAS failed within the first second
+    (the quasi-static gearbox at 0.2 s, the flexible one at 3.6 s); the run completes and closes its energy
+    balance."""
+    assert main(["simulate", "--scenario", "paper-constant", "--preset", "paper", "--gearbox", "quasi-static",
+                 "--t-end", "1", "--quiet", "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["controller"] == "baseline" and s["gearbox"] == "quasi-static"
+    assert s["energy_balance_rel_error"] < 1e-3
+
+
 @pytest.mark.parametrize("args, message", [
     (["--pitch", "5", "--controller", "baseline"], "is a run without a controller"),
     (["--pitch", "95", "--controller", "none"], "beyond the pitch limits"),

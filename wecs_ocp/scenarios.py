@@ -54,7 +54,7 @@ PITCH_MARGIN = np.radians(0.5)
 #: IDAS's first step after each sample's restart in a sampled loop (s): 2 % of the 50 ms sample. From its
 #: own estimate (about 1e-5 s) the step doubled some seven times, with a Jacobian at nearly every doubling:
 #: 14 Jacobians per sample on the dq model under the PI, 11 on the NREL 5 MW under its law; with 1 ms, 60 s of
-#: the paper's case under the PI took 8.3 s instead of 10.6 s and 2 s of the NREL 5 MW's step 17.5 s instead
+#: the paper's case under the PI took 6.7 s instead of 10.6 s and 2 s of the NREL 5 MW's step 17.5 s instead
 #: of 26.4 s, the same power and energy balance (docs/simulation.md)
 LOOP_FIRST_STEP = 1e-3
 #: IDAS settings under the baseline: every held step of the pitch reference excites the servos' and the gear

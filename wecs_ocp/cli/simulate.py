@@ -227,15 +227,20 @@ def _model_options(args: argparse.Namespace, controller: str) -> dict[str, str]:
     if chosen and controller == "mpc":
         raise ParameterError(f"--{next(iter(chosen)).replace('_', '-')}: the MPC run builds its own plant without "
                              "unsteady aerodynamics; use --controller baseline or none")
-    if args.gearbox != "flexible":
-        if args.preset == "reduced":
-            raise ParameterError(f"--gearbox {args.gearbox} is an option of the staged gearbox of --preset dq or "
-                                 "paper; the reduced preset has its equivalent shaft")
-        if controller == "mpc":
-            raise ParameterError(f"--gearbox {args.gearbox}: the MPC run builds its own plant with the flexible "
-                                 "gearbox; use --controller baseline or none")
-        chosen["gearbox"] = args.gearbox
-    return chosen
+    if args.gearbox != "flexible" and controller == "mpc":
+        raise ParameterError(f"--gearbox {args.gearbox}: the MPC run builds its own plant with the flexible "
+                             "gearbox; use --controller baseline or none")
+    return chosen | _gearbox(args)
+
+
+def _gearbox(args: argparse.Namespace) -> dict[str, str]:
+    """The build_model keyword of --gearbox (only when set), refused for the reduced preset."""
+    if args.gearbox == "flexible":
+        return {}
+    if args.preset == "reduced":
+        raise ParameterError(f"--gearbox {args.gearbox} is an option of the staged gearbox of --preset dq or "
+                             "paper; the reduced preset has its equivalent shaft")
+    return {"gearbox": args.gearbox}
 
 
 def run_simulate(args: argparse.Namespace) -> int:
@@ -314,15 +319,13 @@ def run_paper(args: argparse.Namespace) -> int:
     from ..plotting.timeseries import cp_figure, run_figures, save_figure
     if args.t_end is not None and not args.t_end > 0:
         raise ParameterError(f"--t-end must be positive, got {args.t_end}")
-    if args.gearbox != "flexible" and args.preset == "reduced":
-        raise ParameterError(f"--gearbox {args.gearbox} is an option of the staged gearbox of --preset dq or paper; the "
-                             "reduced preset has its equivalent shaft")
+    gearbox = _gearbox(args)
     out = output_dir(args.out, "--out")
     progress = Progress("paper", args.quiet)
     turbine = paper_turbine_only(turbine_from(args), "paper")
     progress.stage(f"building the {args.preset} model")
     model = preset_model(turbine, args.preset, aero=None if args.preset == "reduced" else "algebraic",
-                         **({} if args.gearbox == "flexible" else {"gearbox": args.gearbox}))
+                         **gearbox)
     runs, files = {}, []
     names = ["paper-constant"] + ([] if args.no_variable else ["paper-variable"])
     for name in names:
