@@ -62,8 +62,10 @@ def test_killed_worker_case_is_retried_and_nothing_is_lost_or_duplicated(sweep_f
     def kill_one(k, n, case, state):
         if case is None or killed:
             return
-        pids = client.run(os.getpid)
         busy = [addr for addr, keys in client.processing().items() if keys]
+        if not busy:   # between tasks: try again at the next case's report
+            return
+        pids = client.run(os.getpid)
         victim = busy[0]
         killed["pid"] = pids[victim]
         killed["keys"] = list(client.processing()[victim])
