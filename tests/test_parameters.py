@@ -65,6 +65,10 @@ def edited(pattern, repl, count=1):
      r"\[turbine.n_blades\] unknown field 'colour'"),
     (r'^(air_density = \{ value = 1\.225, unit = "kg/m\^3"), source = "Table A1 \(rho\)" \}', r"\1 }",
      r"\[environment.air_density\] missing 'source'"),
+    (r'I_flap = \{ value = \[7\.7e-5, 5e-4', 'I_flap = { value = [7.7e-5, 1e308',
+     r"\[blade.E, I_flap\] blade.EI_flap = E \* I_flap overflows at section 1"),
+    (r'^I = \{ value = \[1\.474, 0\.414', 'I = { value = [1.474, 1e308',
+     r"\[tower.E, I\] tower.EI_fa = E \* I overflows at section 1"),
     (r'^principal_axes = "rotor-plane"', 'principal_axes = "otor-plane"',
      r"blade.principal_axes: 'otor-plane' is not a frame of the bending stiffness"),
 ])

@@ -18,6 +18,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .data import AIRFOILS
 from .errors import ParameterError
 from .turbine_file.entries import build_table, check_lengths, checked_si, fail, suggest
@@ -214,6 +216,28 @@ def _check_consistency(path: str, t: Turbine) -> None:
         raise fail(path, "pitch.pitch_min", "must be below pitch.pitch_max")
     if t.turbine.n_blades < 1:
         raise fail(path, "turbine.n_blades", f"expected at least one blade, got {t.turbine.n_blades}")
+    _check_products(path, t)
+
+
+#: The stiffnesses a material-form file derives as products (``with_material_stiffness``,
+#: ``with_material_tower_stiffness``), with the fields they multiply.
+_PRODUCTS = {"blade": {"EI_flap": "E * I_flap", "EI_edge": "E * I_edge", "GJ": "G * J"},
+             "tower": {"EI_fa": "E * I", "EI_ss": "E * I"}}
+
+
+def _check_products(path: str, t: Turbine) -> None:
+    """Each finite factor can still give an infinite product (1e308 Pa times 2 m^4): refuse it,
+    naming the section."""
+    for part, products in _PRODUCTS.items():
+        params = getattr(t, part)
+        if getattr(params, "form", None) != "material":
+            continue
+        for name, formula in products.items():
+            bad = np.flatnonzero(~np.isfinite(np.asarray(getattr(params, name), dtype=float)))
+            if bad.size:
+                raise fail(path, f"{part}.{formula.replace(' * ', ', ')}",
+                           f"{part}.{name} = {formula} overflows at section {int(bad[0])}; expected material "
+                           "values whose product is a finite stiffness (E of order 1e10 Pa, I of order 1 m^4)")
 
 
 def _resolve_airfoil(path: str, where: str, value: str, folder: Path) -> str:

@@ -196,9 +196,10 @@ def with_material_stiffness(blade: BladeParams) -> BladeParams:
     J_flap = Jt I_flap / (I_flap + I_edge), J_edge = Jt (1 - I_flap / (I_flap + I_edge)).
     """
     split = blade.I_flap / (blade.I_flap + blade.I_edge)
-    return replace(blade, EI_flap=frozen_array(blade.E * blade.I_flap), EI_edge=frozen_array(blade.E * blade.I_edge),
-                   GJ=frozen_array(blade.G * blade.J), rotary_flap=frozen_array(blade.torsional_inertia * split),
-                   rotary_edge=frozen_array(blade.torsional_inertia * (1 - split)))
+    with np.errstate(over="ignore"):   # an overflowing product is refused by the loader, naming the section
+        return replace(blade, EI_flap=frozen_array(blade.E * blade.I_flap), EI_edge=frozen_array(blade.E * blade.I_edge),
+                       GJ=frozen_array(blade.G * blade.J), rotary_flap=frozen_array(blade.torsional_inertia * split),
+                       rotary_edge=frozen_array(blade.torsional_inertia * (1 - split)))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -264,7 +265,8 @@ class TowerParams:
 
 def with_material_tower_stiffness(tower: TowerParams) -> TowerParams:
     """A material-form tower with EI_fa = EI_ss = E I (axisymmetric sections)."""
-    return replace(tower, EI_fa=frozen_array(tower.E * tower.I), EI_ss=frozen_array(tower.E * tower.I))
+    with np.errstate(over="ignore"):   # refused by the loader, as the blade's
+        return replace(tower, EI_fa=frozen_array(tower.E * tower.I), EI_ss=frozen_array(tower.E * tower.I))
 
 
 @dataclass(frozen=True, kw_only=True)
