@@ -41,7 +41,7 @@ from .model.drivetrain.generator import synchronous_speed
 from .model.turbine import TurbineModel, build_model, with_options
 from .parameters import Turbine
 from .results import TimeSeries
-from .simulate import Bound, SimulationOptions, energy_balance_error, result_names, simulate
+from .simulate import INTEGRATOR_COUNTERS, Bound, SimulationOptions, energy_balance_error, result_names, simulate
 from .wind import SCENARIOS, WindSeries, paper_constant, paper_variable
 
 PAPER_WINDOW = (50.0, 100.0)
@@ -466,7 +466,8 @@ def summary(r: Run) -> dict[str, object]:
     ``generator_torque_nm`` (N m, on the high-speed shaft), the rotor speed (rad/s and rpm),
     powers (W), section forces (N), Cp and the tip-speed ratio; maxima over the run: deflections
     (m). A key the turbine has no quantity for is None (the gearbox vibration of a ratio
-    drivetrain).
+    drivetrain). ``integrator``: IDAS's work over the run (steps, residual and Jacobian
+    evaluations and the seconds in them, :data:`~wecs_ocp.simulate.INTEGRATOR_COUNTERS`).
     """
     if r.loop_metrics is not None:
         return _loop_summary(r)
@@ -507,6 +508,7 @@ def summary(r: Run) -> dict[str, object]:
         "wall_time_s": r.wall_time_s,
         "realtime_factor": float(s.t[-1] - s.t[0]) / r.wall_time_s,
         "controller": r.controller,
+        "integrator": {k: s.meta[k] for k in INTEGRATOR_COUNTERS if k in s.meta},
     }
     if model.preset.flexible_rotor:
         out["blade_tip_deflection_max_m"] = peak("derived.blade_tip_deflection")

@@ -41,6 +41,8 @@ _REPORTED = ("u", "y", "bounded", "energy")   # the report's outputs at each out
 _STATS = {"nsteps": "integrator_steps", "n_call_daeF": "residual_evaluations", "n_call_quadF": "quadrature_evaluations",
           "n_call_jacF": "jacobian_evaluations", "t_wall_daeF": "residual_time_s", "t_wall_quadF": "quadrature_time_s",
           "t_wall_jacF": "jacobian_time_s"}
+#: The names of those counters in the results' metadata.
+INTEGRATOR_COUNTERS = tuple(_STATS.values())
 
 
 @dataclass(frozen=True)

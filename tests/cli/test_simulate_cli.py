@@ -28,6 +28,9 @@ def test_simulate_json_and_files(capsys, tmp_path):
     assert len(s["section_tangential_force_n"]) == 3
     assert s["energy_balance_rel_error"] < 1e-4
     assert s["gear_ratio"] == pytest.approx(60.0, rel=1e-3)
+    work = s["integrator"]                       # IDAS's counters: every step evaluates the residual at least once
+    assert work["residual_evaluations"] >= work["integrator_steps"] > 0 and work["jacobian_evaluations"] >= 1
+    assert 0 < work["residual_time_s"] + work["jacobian_time_s"] < s["wall_time_s"]
     assert "derived.aero_power" in TimeSeries.from_csv(out).names
     assert len(list(plots.glob("*.png"))) >= 6
 
