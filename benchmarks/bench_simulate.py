@@ -5,7 +5,8 @@
 1. The paper's constant-wind case (5 m/s, ramp to 13 m/s over 10-50 s) for the ``dq`` preset
    (100 s) and the ``paper`` preset (abc generator; 2 s, 0.5 s with --quick, from the start of the
    run), interpreted and compiled (the DAE's residual and Jacobian as C code; the compile, once per
-   model, is timed apart and left out of the run's time). For each: wall time, real-time factor,
+   model, is timed apart and left out of the run's time; the ``dq`` rows the fastest of
+   :data:`REPEAT` runs). For each: wall time, real-time factor,
    IDAS steps per simulated second, evaluations of the residual (with the quadratures') and of the
    Jacobian, what one of each costs and their share of the wall time (IDAS's own counters).
 2. The integrator's settings on the compiled ``paper`` model at the 13 m/s trim (wind +-10 % at
@@ -49,6 +50,9 @@ from wecs_ocp.scenarios import VS_LOOP_OPTIONS, run, scenario_wind
 from wecs_ocp.simulate import SimulationOptions
 
 TARGETS = {"paper": 20.0, "dq": 200.0, "nrel5mw": 50.0}
+#: Runs of each preset's case, the fastest reported: the 100 s ``dq`` run takes about 0.3 s, where the
+#: machine's other work moves single runs by 20-30 %.
+REPEAT = {"dq": 3, "paper": 1}
 #: The states compared between runs: rotor and generator speed, tower-top and blade-tip motion.
 KEYS = ("hub.omega", "generator.omega_m", "tower.fa.v4", "blade1.flap.v3", "blade1.edge.v3")
 
@@ -84,8 +88,9 @@ def preset_timings(quick: bool) -> list[dict]:
         model = preset_model(turbine, preset)
         compile_s = _compile(model)
         for compiled in (False, True):
-            r = runs[preset] = run(turbine, scenario_wind("paper-constant", turbine), model=model, t_end=t_end,
-                                   dt=0.002 if preset == "paper" else 0.01, options=SimulationOptions(compiled=compiled))
+            r = runs[preset] = min((run(turbine, scenario_wind("paper-constant", turbine), model=model, t_end=t_end,
+                                        dt=0.002 if preset == "paper" else 0.01, options=SimulationOptions(compiled=compiled))
+                                    for _ in range(REPEAT[preset])), key=lambda r: r.wall_time_s)
             rows.append(_timing_row(f"paper-constant, preset {preset} ({t_end:g} s), "
                                     f"{'compiled' if compiled else 'interpreted'}", r, t_end, TARGETS[preset], compiled,
                                     compile_s, preset=preset))

@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Collection, Mapping
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -315,43 +316,81 @@ def simulate(dae: Dae, t_end: float, x0: np.ndarray, inputs: Mapping[str, InputS
 
     def partial() -> TimeSeries:
         return _collect(dae, report, columns, wall, complete=False, keep=keep, extra=info())
-    while k < n_out:
-        if sigint_received():   # a Ctrl-C that a solver before the run took for a failure
-            raise Interrupted(f"interrupted at t = {t_last:.4g} s", partial=partial(), time=t_last)
-        steps = min(per, n_out - k)
-        tk = grid[k]
-        if controller is not None:
-            hk = np.asarray(controller.step(float(tk), np.array(measure(tk, xk, zk, u_of_t(tk, hk))).ravel()),
-                            dtype=float)
-        try:
-            res = integrator(steps)(x0=xk, z0=zk, p=np.concatenate([[tk], hk]))
-        except (RuntimeError, KeyboardInterrupt) as exc:
-            if is_interrupt(exc):
-                raise Interrupted(f"interrupted at t = {t_last:.4g} s", partial=partial(), time=t_last) from None
-            worst = _worst_state(dae, xk, zk, u_of_t(tk, hk))
-            raise SimulationError(
-                f"IDAS failed between t = {tk:.4g} s and t = {tk + steps * dt:.4g} s ({str(exc).splitlines()[-1][:160]}); "
-                f"fastest-changing state at t = {tk:.4g} s: {worst}. Hint: check the parameters for non-physical "
-                "values, shorten the step (--dt) or tighten the tolerances. The results up to t = "
-                f"{t_last:.4g} s are kept.", partial=partial()) from None
-        got = integrator(steps).stats()
-        for key in _STATS:
-            stats[key] += got.get(key, 0.0)
-        xs, zs, qs = res["xf"].reshape(dae.n_x, steps), res["zf"].reshape(dae.n_z, steps), res["qf"].reshape(3, steps)
-        bad = ~np.isfinite(xs)
-        if bad.any():   # the results up to the chunk's start are kept
-            raise SimulationError(f"non-finite state {dae.state_names[int(np.argmax(bad.any(axis=1)))]} after "
-                                  f"t = {tk:.4g} s", partial=partial())
-        t_chunk = grid[k + 1:k + steps + 1]
-        columns.add(t_chunk.reshape(1, -1), xs, zs, qk.reshape(-1, 1) + qs)
-        bounded = report.add(t_chunk, xs, zs, np.tile(hk.reshape(-1, 1), steps))
-        if check is not None:
-            check(bounded, t_chunk, columns, report, partial)
-        xk, zk, qk, t_last = xs[:, steps - 1], zs[:, steps - 1], qk + qs[:, steps - 1], float(t_chunk[-1])
-        k += steps
-        if progress is not None:
-            progress(float(grid[k]), float(t_end))
+    overlap = _Overlap(report, check, columns, partial)
+    try:
+        while k < n_out:
+            if sigint_received():   # a Ctrl-C that a solver before the run took for a failure
+                overlap.settle()
+                raise Interrupted(f"interrupted at t = {t_last:.4g} s", partial=partial(), time=t_last)
+            steps = min(per, n_out - k)
+            tk = grid[k]
+            if controller is not None:
+                hk = np.asarray(controller.step(float(tk), np.array(measure(tk, xk, zk, u_of_t(tk, hk))).ravel()),
+                                dtype=float)
+            try:
+                res = integrator(steps)(x0=xk, z0=zk, p=np.concatenate([[tk], hk]))
+            except (RuntimeError, KeyboardInterrupt) as exc:
+                overlap.settle()
+                if is_interrupt(exc):
+                    raise Interrupted(f"interrupted at t = {t_last:.4g} s", partial=partial(), time=t_last) from None
+                worst = _worst_state(dae, xk, zk, u_of_t(tk, hk))
+                raise SimulationError(
+                    f"IDAS failed between t = {tk:.4g} s and t = {tk + steps * dt:.4g} s ({str(exc).splitlines()[-1][:160]}); "
+                    f"fastest-changing state at t = {tk:.4g} s: {worst}. Hint: check the parameters for non-physical "
+                    "values, shorten the step (--dt) or tighten the tolerances. The results up to t = "
+                    f"{t_last:.4g} s are kept.", partial=partial()) from None
+            got = integrator(steps).stats()
+            for key in _STATS:
+                stats[key] += got.get(key, 0.0)
+            xs, zs, qs = res["xf"].reshape(dae.n_x, steps), res["zf"].reshape(dae.n_z, steps), res["qf"].reshape(3, steps)
+            overlap.settle()   # the chunk before: its results and its bounds
+            bad = ~np.isfinite(xs)
+            if bad.any():   # the results up to the chunk's start are kept
+                raise SimulationError(f"non-finite state {dae.state_names[int(np.argmax(bad.any(axis=1)))]} after "
+                                      f"t = {tk:.4g} s", partial=partial())
+            t_chunk = grid[k + 1:k + steps + 1]
+            columns.add(t_chunk.reshape(1, -1), xs, zs, qk.reshape(-1, 1) + qs)
+            overlap.submit(t_chunk, xs, zs, np.tile(hk.reshape(-1, 1), steps))
+            xk, zk, qk, t_last = xs[:, steps - 1], zs[:, steps - 1], qk + qs[:, steps - 1], float(t_chunk[-1])
+            k += steps
+            if progress is not None:
+                progress(float(grid[k]), float(t_end))
+        overlap.settle()
+    finally:
+        overlap.close()
     return _collect(dae, report, columns, wall, complete=True, keep=keep, extra=info())
+
+
+class _Overlap:
+    """Evaluates a chunk's results (:class:`_Report`) on a second thread while IDAS integrates the
+    next chunk, then checks them against the bounds. Both calls run outside Python's lock (CasADi's
+    function buffers call into C), so on two cores the results cost no wall time beside IDAS's:
+    half the wall time of the ``dq`` model's 100 s run, which takes 29 IDAS steps per second but
+    100 output times. ``settle`` comes before anything that reads the results or ends the run."""
+
+    def __init__(self, report: _Report, check: _BoundCheck | None, columns: _Columns,
+                 partial: Callable[[], TimeSeries]) -> None:
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="wecs-ocp-results")
+        self._report, self._check, self._columns, self._partial = report, check, columns, partial
+        self._job: tuple[Future[np.ndarray], np.ndarray] | None = None
+
+    def submit(self, t: np.ndarray, X: np.ndarray, Z: np.ndarray, H: np.ndarray) -> None:
+        """Starts evaluating the chunk at times ``t`` (the one before settled)."""
+        self._job = (self._pool.submit(self._report.add, t, X, Z, H), t)
+
+    def settle(self) -> None:
+        """Waits for the chunk started last and checks its bounds (a SimulationError as
+        :class:`_BoundCheck` raises it, or the evaluation's)."""
+        if self._job is None:
+            return
+        job, t = self._job
+        self._job = None
+        bounded = job.result()
+        if self._check is not None:
+            self._check(bounded, t, self._columns, self._report, self._partial)
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=True)
 
 
 class _BoundCheck:
