@@ -6,7 +6,7 @@ import gc
 import numpy as np
 import pytest
 
-from wecs_ocp.cache import Cache, content_key
+from wecs_ocp.cache import CACHE_ENV, Cache, content_key, source_digest, stored, value_digest
 from wecs_ocp.errors import ParameterError
 from wecs_ocp.parameters import load_turbine, with_changes
 
@@ -69,3 +69,50 @@ def test_objects_by_identity_and_dropped_with_them():
 def test_bound_must_be_positive():
     with pytest.raises(ParameterError, match="maxsize"):
         Cache(0)
+
+
+def test_stored_values_are_computed_once_per_content(tmp_path, monkeypatch):
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path))
+    a, b = load_turbine(), load_turbine()
+    c = with_changes(a, shafts={"K_hs": a.shafts.K_hs * (1 + 1e-12)})
+    calls: list[str] = []
+
+    def value(name: str) -> dict[str, object]:
+        calls.append(name)
+        return {"name": name, "array": np.arange(3.0)}
+    first = stored("probe", a, lambda: value("a"))
+    again = stored("probe", b, lambda: value("b"))            # equal content: read back from disk
+    other = stored("probe", c, lambda: value("c"))            # one parameter differs: its own entry
+    kind = stored("other-kind", a, lambda: value("kind"))
+    assert calls == ["a", "c", "kind"]
+    assert again["name"] == "a" and np.array_equal(again["array"], first["array"]) and other["name"] == "c"
+    assert kind["name"] == "kind"
+    assert len(list((tmp_path / "values" / "probe").glob("*.pickle"))) == 2
+    assert not list((tmp_path / "values" / "probe").glob(".value-*"))    # no temporary file left
+
+
+def test_a_broken_stored_value_is_computed_again(tmp_path, monkeypatch):
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path))
+    stored("probe", 1.5, lambda: "first")
+    (entry,) = (tmp_path / "values" / "probe").glob("*.pickle")
+    entry.write_bytes(entry.read_bytes()[:5])                 # truncated
+    assert stored("probe", 1.5, lambda: "again") == "again"
+    assert stored("probe", 1.5, lambda: "not called") == "again"
+
+
+def test_an_unwritable_store_returns_the_value_unkept(tmp_path, monkeypatch):
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path))
+    (tmp_path / "values").write_text("a file where the folder would be")
+    assert stored("probe", 2, lambda: "computed") == "computed"
+    assert stored("probe", 2, lambda: "computed again") == "computed again"
+
+
+def test_a_stored_value_needs_arguments_with_content():
+    with pytest.raises(ParameterError, match="without a value key"):
+        value_digest("probe", (load_turbine(), Built()))
+
+
+def test_the_code_is_part_of_the_name():
+    digest = source_digest()
+    assert len(digest) == 64 and value_digest("probe", 1) != value_digest("probe", 2)
+    assert value_digest("probe", 1) != value_digest("other", 1)

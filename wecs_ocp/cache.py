@@ -9,13 +9,17 @@ at the same address never sees them.
 
 The compiled functions (:func:`compile_functions`) are a cache on disk: CasADi's generated C code of a
 model's functions, compiled once into a shared library named by the content hash of the
-functions, the CasADi version and the compiler.
+functions, the CasADi version and the compiler. Computed values that cost seconds and depend only
+on a turbine's parameters (the aerodynamic surface) are kept on disk too (:func:`stored`), named
+by the content of their arguments, the package's source code and the numerical libraries' versions.
 """
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import os
+import pickle
 import shutil
 import subprocess
 import tempfile
@@ -27,6 +31,7 @@ from typing import Generic, TypeVar
 
 import casadi as ca
 import numpy as np
+import scipy
 
 from .errors import ParameterError, WecsError
 
@@ -250,3 +255,68 @@ def compile_functions(functions: Sequence[ca.Function], differentiate: Collectio
         return {f.name(): ca.external(f.name(), str(lib)) for f in functions}
     except RuntimeError as exc:
         raise CompileFailure(f"the compiled library {lib} cannot be loaded: {str(exc).splitlines()[-1][:200]}") from None
+
+
+# --- computed values, on disk -----------------------------------------------------------------
+
+@functools.cache
+def source_digest() -> str:
+    """SHA-256 of the package's Python sources (each file's path and bytes) and the versions of
+    CasADi, NumPy and SciPy: what a stored value was computed with."""
+    h = hashlib.sha256()
+    for part in (ca.__version__, np.__version__, scipy.__version__):
+        h.update(part.encode() + b"\0")
+    root = Path(__file__).resolve().parent
+    for path in sorted(root.rglob("*.py")):
+        h.update(path.relative_to(root).as_posix().encode() + b"\0")
+        h.update(path.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+def value_digest(kind: str, args: object) -> str:
+    """The name of a stored value: SHA-256 of ``kind``, the :func:`content_key` of ``args`` and
+    :func:`source_digest`.
+
+    Raises
+    ------
+    ParameterError
+        ``args`` holds an object keyed by identity (a built model): it has no content to name.
+    """
+    key = content_key(args)
+    if _identities(key):
+        raise ParameterError(f"stored {kind}: the arguments hold an object without a value key "
+                             "(a built model, say); store values of parameters only")
+    h = hashlib.sha256(f"{kind}\0{source_digest()}\0".encode())
+    h.update(repr(key).encode())
+    return h.hexdigest()
+
+
+def stored(kind: str, args: object, build: Callable[[], V]) -> V:
+    """``build()``'s value for ``args``, computed once per machine and code: pickled in
+    ``values/<kind>/`` of :func:`cache_dir` under :func:`value_digest`, written under a temporary
+    name and renamed into place. An entry that does not load is computed again; a folder that
+    cannot be written leaves the value computed but not kept."""
+    folder = cache_dir() / "values" / kind
+    path = folder / f"{value_digest(kind, args)[:40]}.pickle"
+    try:
+        with path.open("rb") as fh:
+            return pickle.load(fh)   # noqa: S301 - the private cache folder (mode 0700), written by stored()
+    except OSError:   # absent, or a folder that cannot be read: computed (and kept if it can be)
+        pass
+    except (EOFError, pickle.UnpicklingError, AttributeError, ImportError, TypeError, ValueError):
+        path.unlink(missing_ok=True)   # truncated, or from a foreign file: computed again
+    value = build()
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=".value-")
+    except OSError:
+        return value
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            pickle.dump(value, fh, protocol=pickle.HIGHEST_PROTOCOL)
+        os.replace(tmp, path)
+    except OSError:
+        pass
+    finally:
+        Path(tmp).unlink(missing_ok=True)   # gone already once renamed into place
+    return value

@@ -27,7 +27,7 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sps
 
-from ..cache import Cache
+from ..cache import Cache, stored
 from ..errors import AeroError, ParameterError, TrimError
 from ..model.aero.bem import BemOptions, section_bem, section_loads, section_residual
 from ..model.aero.polar import Polars, section_polars
@@ -322,8 +322,9 @@ def _surface_with_load_shapes(turbine: Turbine) -> AeroSurface:
 
 def cached_surface(turbine: Turbine) -> AeroSurface:
     """The elastic :func:`aero_surface` of a turbine with its :func:`load_shape_ratios`, computed
-    once per turbine definition (about 20 s of CPU)."""
-    return _SURFACES.get(turbine, lambda: _surface_with_load_shapes(turbine))
+    once per turbine definition and code (3-20 s of CPU), kept in the process and on disk
+    (:func:`wecs_ocp.cache.stored`: every later run on the machine loads it)."""
+    return _SURFACES.get(turbine, lambda: stored("aero_surface", turbine, lambda: _surface_with_load_shapes(turbine)))
 
 
 def reference_wind(turbine: Turbine) -> float:
