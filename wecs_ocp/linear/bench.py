@@ -16,6 +16,7 @@ import numpy as np
 import scipy.sparse as sps
 from scipy.optimize import minimize_scalar
 
+from ..cache import Cache
 from ..errors import ModelError, SimulationError
 from ..model.assembly import Dae
 from ..model.drivetrain.generator import Frame, park, synchronous_speed
@@ -155,7 +156,15 @@ def pull_out_slip(turbine: Turbine) -> float:
     """The generating pull-out (breakdown) slip (-, negative): where the steady torque of
     :func:`torque_slip_curve` is largest. Beyond it (more negative) the machine has no stable
     steady state: its torque falls as the slip grows. Bounded Brent search over -0.5 .. -1e-5
-    (the paper's machine: -0.93 %, the Kloss estimate R_r / |R_s + j w (L_ls + L_lr)| gives -0.92 %)."""
+    (the paper's machine: -0.93 %, the Kloss estimate R_r / |R_s + j w (L_ls + L_lr)| gives -0.92 %).
+    Found once per turbine definition (every run's region checks it; a search costs 0.2 s)."""
+    return _PULL_OUT.get(turbine, lambda: _pull_out_search(turbine))
+
+
+_PULL_OUT: Cache[float] = Cache(8)
+
+
+def _pull_out_search(turbine: Turbine) -> float:
     res = minimize_scalar(lambda s: -abs(float(torque_slip_curve(turbine, np.array([s]))["torque_nm"][0])),
                           bounds=(-0.5, -1e-5), method="bounded", options={"xatol": 1e-6})
     return float(res.x)

@@ -47,7 +47,9 @@ a local speed ratio of 0.1 the fade changes the swirl by less than 1%.
 """
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal
 
@@ -239,10 +241,27 @@ def _loads(rot: _Rotor, ind: dict[str, ca.MX], rho: ca.MX) -> tuple[ca.MX, ca.MX
     return f_axial, f_tangential, m_pitch
 
 
+#: The built BEM Functions by builder, blade, blade count, polars and options: a model's blades
+#: share one, and later models of the same blade reuse it (building one costs 10-40 ms).
+_BUILT: Cache[ca.Function] = Cache(64)
+
+
+def _built_once(builder: Callable[..., ca.Function]) -> Callable[..., ca.Function]:
+    """``builder`` (one of the section Functions below) built once per blade, polars and options."""
+    @functools.wraps(builder)
+    def built(blade: BladeParams, n_blades: int, polar: Polars | None = None,
+              options: BemOptions | None = None) -> ca.Function:
+        polars, opt = _polars(blade, polar), options or BemOptions()
+        return _BUILT.get((builder.__name__, blade, int(n_blades), polars, opt),
+                          lambda: builder(blade, n_blades, polars, opt))
+    return built
+
+
 def _symbols(n: int) -> tuple[ca.MX, ca.MX, ca.MX, ca.MX]:
     return ca.MX.sym("v_axial", n), ca.MX.sym("v_tangential", n), ca.MX.sym("pitch", n), ca.MX.sym("rho")
 
 
+@_built_once
 def section_residual(blade: BladeParams, n_blades: int, polar: Polars | None = None,
                      options: BemOptions | None = None) -> ca.Function:
     """Ning's residual with phi as a free variable, for DAE/NLP formulations (phi algebraic).
@@ -262,6 +281,7 @@ def section_residual(blade: BladeParams, n_blades: int, polar: Polars | None = N
                        ["phi", "v_axial", "v_tangential", "pitch"], ["residual"])
 
 
+@_built_once
 def section_loads(blade: BladeParams, n_blades: int, polar: Polars | None = None,
                   options: BemOptions | None = None) -> ca.Function:
     """Section loads for a given phi (the companion of :func:`section_residual`).
@@ -319,6 +339,7 @@ def induced_loads(blade: BladeParams, n_blades: int, polar: Polars | None = None
                        ["f_axial", "f_tangential", "m_pitch", "phi", "alpha", "cl", "f_s", "v_rel"])
 
 
+@_built_once
 def section_bem(blade: BladeParams, n_blades: int, polar: Polars | None = None,
                 options: BemOptions | None = None) -> ca.Function:
     """The solved section BEM as one CasADi Function (MX, with a rootfinder node).
