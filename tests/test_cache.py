@@ -112,7 +112,9 @@ def test_a_stored_value_needs_arguments_with_content():
         value_digest("probe", (load_turbine(), Built()))
 
 
-def test_the_code_is_part_of_the_name():
-    digest = source_digest()
-    assert len(digest) == 64 and value_digest("probe", 1) != value_digest("probe", 2)
-    assert value_digest("probe", 1) != value_digest("other", 1)
+def test_the_code_is_part_of_the_name(monkeypatch):
+    assert len(source_digest()) == 64
+    name = value_digest("probe", 1)
+    assert name != value_digest("probe", 2) and name != value_digest("other", 1)
+    monkeypatch.setattr("wecs_ocp.cache.source_digest", lambda: "0" * 64)   # other sources or library versions
+    assert value_digest("probe", 1) != name

@@ -300,7 +300,7 @@ def stored(kind: str, args: object, build: Callable[[], V]) -> V:
     path = folder / f"{value_digest(kind, args)[:40]}.pickle"
     try:
         with path.open("rb") as fh:
-            return pickle.load(fh)   # noqa: S301 - the private cache folder (mode 0700), written by stored()
+            return pickle.load(fh)   # only from the private cache folder (mode 0700), written by stored()
     except OSError:   # absent, or a folder that cannot be read: computed (and kept if it can be)
         pass
     except (EOFError, pickle.UnpicklingError, AttributeError, ImportError, TypeError, ValueError):

@@ -365,8 +365,8 @@ class _Overlap:
     """Evaluates a chunk's results (:class:`_Report`) on a second thread while IDAS integrates the
     next chunk, then checks them against the bounds. Both calls run outside Python's lock (CasADi's
     function buffers call into C), so on two cores the results cost no wall time beside IDAS's:
-    half the wall time of the ``dq`` model's 100 s run, which takes 29 IDAS steps per second but
-    100 output times. ``settle`` comes before anything that reads the results or ends the run."""
+    half the wall time of the ``dq`` model's 100 s run, which takes 29 IDAS steps but 100 output
+    times per simulated second. ``settle`` comes before anything that reads the results or ends the run."""
 
     def __init__(self, report: _Report, check: _BoundCheck | None, columns: _Columns,
                  partial: Callable[[], TimeSeries]) -> None:

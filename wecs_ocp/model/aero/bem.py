@@ -469,15 +469,14 @@ class SectionSolution:
     residual: np.ndarray
 
 
-_FN_CACHE: Cache[ca.Function] = Cache(32)
+_MAPPED: Cache[ca.Function] = Cache(32)
 
 
 def _cached_bem(blade: BladeParams, n_blades: int, polars: tuple[Polar, ...], options: BemOptions,
                 m: int) -> ca.Function:
-    def build() -> ca.Function:
-        fn = section_bem(blade, n_blades, polars, options)
-        return fn if m == 1 else fn.map(m)
-    return _FN_CACHE.get((blade, int(n_blades), polars, options, m), build)
+    """:func:`section_bem` (itself built once), mapped over ``m`` points."""
+    fn = section_bem(blade, n_blades, polars, options)
+    return fn if m == 1 else _MAPPED.get((blade, int(n_blades), polars, options, m), lambda: fn.map(m))
 
 
 def _as_points(v: np.ndarray | float, n: int, name: str) -> np.ndarray:
